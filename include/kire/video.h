@@ -1,0 +1,47 @@
+/*
+ * kire/video.h — frames from a video or still image, decoded by FFmpeg's
+ * libraries (the only module that uses them), streamed one at a time as
+ * upright RGB (rotation metadata applied) with presentation times.
+ */
+#ifndef KIRE_VIDEO_H
+#define KIRE_VIDEO_H
+
+#include <stdint.h>
+
+#include "kire/error.h"
+#include "kire/image.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct kire_video_info {
+    int width, height;       /* of the frames as returned (after rotation) */
+    int rotation;            /* degrees clockwise applied to the stored frames */
+    double fps;              /* average frame rate (frames per second) */
+    double duration;         /* seconds, 0 if unknown */
+    int64_t frame_estimate;  /* expected number of frames, 0 if unknown */
+    int is_image;            /* a still image (one frame) */
+    char codec[32];
+    char container[32];
+} kire_video_info;
+
+typedef struct kire_video kire_video;
+
+kire_status kire_video_open(const char *path, kire_video **out, kire_error *err);
+void kire_video_close(kire_video *v);
+const kire_video_info *kire_video_get_info(const kire_video *v);
+
+/* Decodes the next frame. On success *got is 1 and *frame points at an
+ * image owned by v (valid until the next call), *t is its presentation time
+ * in seconds from the stream start; at the end *got is 0. */
+kire_status kire_video_next(kire_video *v, const kire_image **frame, double *t, int *got, kire_error *err);
+
+/* Skips to the first frame at or after t seconds (decoding from the
+ * preceding keyframe). */
+kire_status kire_video_seek(kire_video *v, double t, kire_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

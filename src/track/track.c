@@ -1,0 +1,97 @@
+/*
+ * track.c — the tracking stage: decode a video frame by frame, run the pose
+ * tracker on each, hand every result to the caller, report progress.
+ */
+#include "kire/landmarks.h"
+#include "kire/video.h"
+
+#include <string.h>
+#include <time.h>
+
+void kire_track_opts_default(kire_track_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    kire_pose_opts_default(&o->pose);
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire_landmarks *lm,
+                             kire_track_summary *sum, kire_error *err)
+{
+    kire_track_opts o;
+    if (opts) o = *opts;
+    else kire_track_opts_default(&o);
+    kire_track_summary s;
+    memset(&s, 0, sizeof s);
+    s.first_person = s.last_person = -1;
+    if (o.end > 0 && o.end <= o.start)
+        return kire_error_set(err, KIRE_ERR_ARG, "--end (%.3f s) must be after --start (%.3f s)", o.end, o.start);
+    kire_video *v = NULL;
+    kire_pose *pose = NULL;
+    kire_status st = kire_video_open(path, &v, err);
+    if (st) return st;
+    const kire_video_info *info = kire_video_get_info(v);
+    if (info->is_image) o.pose.static_image_mode = 1;
+    if ((st = kire_pose_create(&o.pose, &pose, err))) goto done;
+    s.width = info->width;
+    s.height = info->height;
+    s.fps = info->fps;
+    if (lm) {
+        lm->width = info->width;
+        lm->height = info->height;
+        lm->fps = info->fps > 0 ? info->fps : 30;
+    }
+    if (o.start > 0 && (st = kire_video_seek(v, o.start, err))) goto done;
+    int64_t total = info->frame_estimate;
+    if (total > 0 && info->fps > 0) {
+        double span = (o.end > 0 ? (o.end < info->duration || info->duration <= 0 ? o.end : info->duration)
+                                 : info->duration) - o.start;
+        if (span > 0) total = (int64_t)(span * info->fps + 0.5);
+    }
+    double t0 = now_s();
+    for (int64_t i = 0;; i++) {
+        const kire_image *frame;
+        double t;
+        int got;
+        if ((st = kire_video_next(v, &frame, &t, &got, err))) goto done;
+        if (!got) break;
+        if (o.end > 0 && t >= o.end) break;
+        double tf = o.fixed_timestep > 0 ? (double)(s.frames + 1) * o.fixed_timestep : t;
+        kire_pose_result r;
+        if ((st = kire_pose_process(pose, frame, tf, &r, err))) goto done;
+        double dms, lms;
+        kire_pose_last_timing(pose, &dms, &lms);
+        s.infer_ms += dms + lms;
+        if (r.present) {
+            if (s.first_person < 0) s.first_person = s.frames;
+            s.last_person = s.frames;
+            s.frames_with_person++;
+        }
+        if (lm && (st = kire_landmarks_append(lm, t, &r, err))) goto done;
+        if (o.on_frame && (st = o.on_frame(o.frame_user, s.frames, t, frame, &r, err))) goto done;
+        s.frames++;
+        if (o.progress) {
+            kire_progress p = {s.frames, total > s.frames ? total : 0, now_s() - t0, t};
+            if (o.progress(o.progress_user, &p)) {
+                st = kire_error_set(err, KIRE_ERR_INTERRUPTED, "interrupted after %lld frames; nothing was written",
+                                    (long long)s.frames);
+                goto done;
+            }
+        }
+    }
+    s.seconds = now_s() - t0;
+    if (s.frames == 0)
+        st = kire_error_set(err, KIRE_ERR_FORMAT, "%s has no decodable frames%s (is it damaged?)", path,
+                            o.start > 0 || o.end > 0 ? " in the chosen --start/--end range" : "");
+done:
+    kire_pose_free(pose);
+    kire_video_close(v);
+    if (sum) *sum = s;
+    return st;
+}

@@ -15,6 +15,7 @@
 #include "kire/error.h"
 #include "kire/io.h"
 #include "kire/pose.h"
+#include "kire/video.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -67,9 +68,15 @@ typedef struct kire_progress {
 
 /* Return non-zero to cancel (the stage then returns KIRE_ERR_INTERRUPTED). */
 typedef int (*kire_progress_fn)(void *user, const kire_progress *p);
-/* Called for every decoded frame in range, with its result. */
-typedef kire_status (*kire_frame_fn)(void *user, int64_t index, double t, const kire_image *frame,
-                                     const kire_pose_result *r, kire_error *err);
+/* What the tracking stage hands the caller for every decoded frame in range. */
+typedef struct kire_track_frame {
+    int64_t index;                 /* 0-based, counted from --start */
+    double t;                      /* presentation time, seconds */
+    const kire_image *image;       /* upright RGB frame */
+    const kire_pose_result *result;
+    const kire_video_info *video;  /* the source's size, rate, codec */
+} kire_track_frame;
+typedef kire_status (*kire_frame_fn)(void *user, const kire_track_frame *f, kire_error *err);
 
 typedef struct kire_track_opts {
     kire_pose_opts pose;

@@ -181,18 +181,16 @@ typedef struct landmarks_job {
     int force;
 } landmarks_job;
 
-static kire_status write_frame(void *user, int64_t index, double t, const kire_image *frame,
-                               const kire_pose_result *r, kire_error *err)
+static kire_status write_frame(void *user, const kire_track_frame *f, kire_error *err)
 {
     landmarks_job *job = user;
-    (void)index;
     if (!job->opened) {
-        kire_landmarks_meta meta = {job->input, frame->width, frame->height, 0, job->model};
+        kire_landmarks_meta meta = {job->input, f->image->width, f->image->height, f->video->fps, job->model};
         kire_status st = kire_landmarks_writer_open(&job->writer, job->output, &meta, job->force, err);
         if (st) return st;
         job->opened = 1;
     }
-    return kire_landmarks_writer_frame(&job->writer, t, r, err);
+    return kire_landmarks_writer_frame(&job->writer, f->t, f->result, err);
 }
 
 static int cmd_landmarks(int argc, char **argv)

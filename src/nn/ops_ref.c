@@ -7,6 +7,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 static float act_apply(float v, kire_nn_act a)
@@ -20,7 +21,7 @@ static float act_apply(float v, kire_nn_act a)
 }
 
 static void conv2d(const kire_nn_op *op, const kire_nn_tensor *x, const kire_nn_tensor *y, const kire_nn_tensor *w,
-                   const float *in, const float *filt, const float *bias, float *out)
+                   const float *in, const float *filt, const float *bias, float *out, double *acc)
 {
     const int H = x->dims[1], W = x->dims[2], C = x->dims[3];
     const int OH = y->dims[1], OW = y->dims[2], O = y->dims[3];
@@ -28,7 +29,7 @@ static void conv2d(const kire_nn_op *op, const kire_nn_tensor *x, const kire_nn_
     for (int oy = 0; oy < OH; oy++) {
         for (int ox = 0; ox < OW; ox++) {
             float *o = out + ((size_t)oy * OW + ox) * O;
-            for (int oc = 0; oc < O; oc++) o[oc] = bias ? bias[oc] : 0.0f;
+            for (int oc = 0; oc < O; oc++) acc[oc] = bias ? bias[oc] : 0.0;
             for (int ky = 0; ky < KH; ky++) {
                 int iy = oy * op->stride_h - op->pad_top + ky * op->dilation_h;
                 if (iy < 0 || iy >= H) continue;
@@ -38,13 +39,13 @@ static void conv2d(const kire_nn_op *op, const kire_nn_tensor *x, const kire_nn_
                     const float *ip = in + ((size_t)iy * W + ix) * C;
                     for (int oc = 0; oc < O; oc++) {
                         const float *fp = filt + (((size_t)oc * KH + ky) * KW + kx) * C;
-                        float s = 0;
-                        for (int c = 0; c < C; c++) s += ip[c] * fp[c];
-                        o[oc] += s;
+                        double s = 0;
+                        for (int c = 0; c < C; c++) s += (double)ip[c] * fp[c];
+                        acc[oc] += s;
                     }
                 }
             }
-            for (int oc = 0; oc < O; oc++) o[oc] = act_apply(o[oc], op->act);
+            for (int oc = 0; oc < O; oc++) o[oc] = act_apply((float)acc[oc], op->act);
         }
     }
 }
@@ -239,8 +240,14 @@ void nn_ref_run_op(const kire_nn_model *m, const kire_nn_op *op, float *const *b
     float *out = buf[op->out[0]];
     switch (op->code) {
     case KIRE_OP_CONV_2D:
+    {
+        /* Accumulate in double: the reference is the exact yardstick for the fast path. */
+        double *acc = malloc((size_t)y->dims[3] * sizeof *acc);
+        if (!acc) break;
         conv2d(op, x, y, &m->tensors[op->in[1]], in, buf[op->in[1]],
-               op->n_in > 2 && op->in[2] >= 0 ? buf[op->in[2]] : NULL, out);
+               op->n_in > 2 && op->in[2] >= 0 ? buf[op->in[2]] : NULL, out, acc);
+        free(acc);
+    }
         break;
     case KIRE_OP_DEPTHWISE_CONV_2D:
         depthwise(op, x, y, &m->tensors[op->in[1]], in, buf[op->in[1]],

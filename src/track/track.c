@@ -74,7 +74,10 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
             s.frames_with_person++;
         }
         if (lm && (st = kire_landmarks_append(lm, t, &r, err))) goto done;
-        if (o.on_frame && (st = o.on_frame(o.frame_user, s.frames, t, frame, &r, err))) goto done;
+        if (o.on_frame) {
+            kire_track_frame tf_ = {s.frames, t, frame, &r, info};
+            if ((st = o.on_frame(o.frame_user, &tf_, err))) goto done;
+        }
         s.frames++;
         if (o.progress) {
             kire_progress p = {s.frames, total > s.frames ? total : 0, now_s() - t0, t};

@@ -51,6 +51,7 @@ target_include_directories(kire_cli PRIVATE src)
 add_executable(kire_bench bench/bench_pose.c)
 target_link_libraries(kire_bench PRIVATE kire)
 target_include_directories(kire_bench PRIVATE src)
+target_compile_definitions(kire_bench PRIVATE KIRE_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
 
 enable_testing()
 add_subdirectory(tests)

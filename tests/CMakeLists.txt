@@ -13,3 +13,8 @@ endfunction()
 
 kire_test(test_nn_ops)
 kire_test(test_tflite)
+kire_test(test_peer)
+kire_test(test_pose)
+kire_test(test_video)
+kire_test(test_io)
+add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:kire_cli> ${KIRE_SHARED_DATA})

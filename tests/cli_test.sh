@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# cli_test.sh — the `kire` command as a user types it: bad inputs give one
+# line, the documented exit code and no output file; a good run writes a
+# landmark file; SIGINT mid-run leaves nothing behind.
+set -u
+KIRE="$1"
+SHARED="${KIRE_SHARED_DATA:-$2}"
+T=$(mktemp -d /tmp/kire-cli-XXXXXX)
+trap 'rm -rf "$T"' EXIT
+pass=0; failn=0
+check() { # name expected_rc actual_rc [condition]
+  if [[ "$2" == "$3" ]]; then pass=$((pass+1)); else echo "FAIL: $1 (exit $3, expected $2)"; failn=$((failn+1)); fi
+}
+no_output() { [[ ! -e "$1" ]] && ! ls -a "$(dirname "$1")" 2>/dev/null | grep -q '\.kire-'; }
+expect_fail() { # name rc out args...
+  local name=$1 rc=$2 out=$3; shift 3
+  local msg; msg=$("$KIRE" "$@" 2>&1 >/dev/null); local got=$?
+  check "$name" "$rc" "$got"
+  [[ $(printf '%s\n' "$msg" | wc -l) -eq 1 && "$msg" == kire:* ]] || { echo "FAIL: $name: not one 'kire:' line: $msg"; failn=$((failn+1)); }
+  no_output "$out" || { echo "FAIL: $name left an output file"; failn=$((failn+1)); }
+}
+
+expect_fail "missing input" 3 "$T/a.json" landmarks "$T/nope.mp4" -o "$T/a.json"
+expect_fail "directory input" 3 "$T/a.json" landmarks "$T" -o "$T/a.json"
+: > "$T/empty.mp4"
+expect_fail "empty file" 4 "$T/a.json" landmarks "$T/empty.mp4" -o "$T/a.json"
+echo "hello" > "$T/text.mp4"
+expect_fail "text named .mp4" 4 "$T/a.json" landmarks "$T/text.mp4" -o "$T/a.json"
+expect_fail "no output" 2 "$T/a.json" landmarks "$T/text.mp4"
+expect_fail "bad model" 2 "$T/a.json" landmarks "$T/text.mp4" -o "$T/a.json" --model huge
+expect_fail "unknown option" 2 "$T/a.json" landmarks "$T/text.mp4" -o "$T/a.json" --frobnicate
+expect_fail "missing output folder" 3 "$T/no/dir/a.json" landmarks "$T/text.mp4" -o "$T/no/dir/a.json"
+expect_fail "unknown command" 2 "$T/a.json" dance
+ffmpeg -v error -f lavfi -i "color=c=gray:size=160x120:rate=10" -t 1 -pix_fmt yuv420p "$T/nobody.mp4" </dev/null
+expect_fail "model folder missing" 3 "$T/a.json" landmarks "$T/nobody.mp4" -o "$T/a.json" --models "$T/nomodels"
+
+# A video without a person still gives a landmark file (every frame "present": false).
+"$KIRE" landmarks "$T/nobody.mp4" -o "$T/nobody.json" -q; check "no person" 0 $?
+grep -q '"present": false' "$T/nobody.json" && ! grep -q '"present": true' "$T/nobody.json" || { echo "FAIL: nobody.json"; failn=$((failn+1)); }
+
+clip="$SHARED/videos/synthetic_pose_1.mp4"
+if [[ -f "$clip" ]]; then
+  out="$T/出力 with space.json"
+  cp "$clip" "$T/動画 clip.mp4"
+  "$KIRE" landmarks "$T/動画 clip.mp4" -o "$out" -q; check "unicode paths" 0 $?
+  [[ $(grep -c '"present": true' "$out") -ge 100 ]] || { echo "FAIL: too few frames with a person"; failn=$((failn+1)); }
+  expect_fail "existing output" 7 "$T/x" landmarks "$clip" -o "$out"
+  "$KIRE" landmarks "$clip" -o "$out" --force --start 1 --end 2 -q; check "force + range" 0 $?
+  n=$(grep -c '"frame":' "$out"); [[ $n -ge 29 && $n -le 31 ]] || { echo "FAIL: --start/--end gave $n frames"; failn=$((failn+1)); }
+  # SIGINT mid-run: prompt exit 130, nothing written.
+  "$KIRE" landmarks "$clip" -o "$T/int.json" --backend reference -q & pid=$!
+  sleep 1.5; kill -INT $pid; wait $pid; check "SIGINT" 130 $?
+  no_output "$T/int.json" || { echo "FAIL: SIGINT left output"; failn=$((failn+1)); }
+fi
+echo "$pass passed, $failn failed"
+[[ $failn -eq 0 ]]

@@ -1,0 +1,94 @@
+/*
+ * kire/motion.h — the one motion type every later stage passes around.
+ *
+ * Conventions (all of Kire):
+ *  - lengths in metres, time in seconds, angles in radians; BVH's degrees
+ *    and file units appear only in io/bvh.c;
+ *  - world frame: right-handed, Y up, the floor at Y = 0; a character
+ *    facing the camera faces +Z, its left side is +X;
+ *  - quaternions are float[4] = (w, x, y, z), Hamilton product, acting on
+ *    column vectors: v' = q v q*; a rotation matrix R has R[row][col];
+ *  - a skeleton lists parents before children (parent[0] = -1: the root).
+ *
+ * Storage is frames x joints in flat arrays: local_pos[(f*J + j)*3 + c],
+ * local_rot[(f*J + j)*4 + c]. The root's local position is its world
+ * position. A joint's local position is its rest offset unless its BVH
+ * channels animate it.
+ */
+#ifndef KIRE_MOTION_H
+#define KIRE_MOTION_H
+
+#include <stdint.h>
+
+#include "kire/error.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define KIRE_NAME_MAX 64
+
+/* BVH channel codes. */
+enum { KIRE_CH_XPOS = 0, KIRE_CH_YPOS, KIRE_CH_ZPOS, KIRE_CH_XROT, KIRE_CH_YROT, KIRE_CH_ZROT };
+
+typedef struct kire_skeleton {
+    int n_joints;
+    char (*name)[KIRE_NAME_MAX];
+    int *parent;                 /* [J] */
+    float (*offset)[3];          /* [J] rest offset from the parent, metres */
+    uint8_t *has_end;            /* [J] joint has an End Site */
+    float (*end_offset)[3];      /* [J] End Site offset, metres */
+    uint8_t *n_channels;         /* [J] number of BVH channels (0..6) */
+    uint8_t (*channel)[6];       /* [J] channel codes in file order */
+} kire_skeleton;
+
+typedef struct kire_motion {
+    kire_skeleton skel;
+    int n_frames;
+    double frame_time;           /* seconds per frame */
+    double file_unit;            /* metres per unit of the file it came from (1 if made by Kire) */
+    float *local_pos;            /* [F][J][3] metres */
+    float *local_rot;            /* [F][J][4] */
+} kire_motion;
+
+/* ---- skeletons ---- */
+kire_status kire_skeleton_alloc(kire_skeleton *s, int n_joints, kire_error *err);
+void kire_skeleton_free(kire_skeleton *s);
+kire_status kire_skeleton_copy(kire_skeleton *dst, const kire_skeleton *src, kire_error *err);
+int kire_skeleton_find(const kire_skeleton *s, const char *name);
+
+/* ---- motions ---- */
+/* Allocates frames with rest local positions and identity rotations. */
+kire_status kire_motion_alloc(kire_motion *m, const kire_skeleton *skel, int n_frames, double frame_time,
+                              kire_error *err);
+void kire_motion_free(kire_motion *m);
+kire_status kire_motion_copy(kire_motion *dst, const kire_motion *src, kire_error *err);
+
+/* Forward kinematics: world positions [F][J][3] and, if world_rot is
+ * non-NULL, world rotations [F][J][4]. Caller allocates. */
+void kire_motion_fk(const kire_motion *m, float *world_pos, float *world_rot);
+/* World positions of End Sites [F][J][3] (zeros for joints without one). */
+void kire_motion_fk_ends(const kire_motion *m, const float *world_pos, const float *world_rot, float *end_pos);
+
+/* ---- quaternions and Euler angles ---- */
+void kire_quat_identity(float q[4]);
+void kire_quat_mul(const float a[4], const float b[4], float out[4]);
+void kire_quat_conj(const float q[4], float out[4]);
+void kire_quat_rotate(const float q[4], const float v[3], float out[3]);
+void kire_quat_normalize(float q[4]);
+void kire_quat_from_axis_angle(const float axis[3], float angle, float out[4]);
+void kire_quat_from_matrix(const double R[3][3], float out[4]);
+void kire_quat_to_matrix(const float q[4], double R[3][3]);
+void kire_quat_slerp(const float a[4], const float b[4], float t, float out[4]);
+/* Rotation of angles[n] about axes[n] (0=X,1=Y,2=Z) applied as
+ * R = R_axes[0](a0) R_axes[1](a1) ... (BVH's channel order). */
+void kire_quat_from_euler(const int *axes, const double *angles, int n, float out[4]);
+/* Inverse for three distinct axes; prev (may be NULL) picks, among the
+ * equivalent triples, the one nearest the previous frame's angles, with
+ * 2*pi unwrapping, so curves stay continuous. */
+void kire_quat_to_euler(const float q[4], const int axes[3], const double *prev, double out[3]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

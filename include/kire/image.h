@@ -43,6 +43,12 @@ typedef enum kire_border {
 void kire_warp_affine_rgb(const kire_image *src, const double a[6], int out_w, int out_h, kire_border border,
                           uint8_t *dst);
 
+/* ---- drawing (overlays) ---- */
+/* A line of the given thickness (pixels) in colour rgb; clipped to the image. */
+void kire_draw_line(kire_image *img, float x0, float y0, float x1, float y1, float thickness, const uint8_t rgb[3]);
+/* A filled disc of radius r (pixels). */
+void kire_draw_disc(kire_image *img, float x, float y, float r, const uint8_t rgb[3]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -60,6 +60,7 @@ void kire_landmarks_writer_abort(kire_landmarks_writer *w);
 /* ---- the tracking stage: video -> landmarks ---- */
 
 typedef struct kire_progress {
+    const char *stage;      /* "tracking", "overlay", ... */
     int64_t frame;          /* frames done */
     int64_t total;          /* expected frames, 0 if unknown */
     double elapsed;         /* seconds */

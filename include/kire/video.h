@@ -41,6 +41,22 @@ kire_status kire_video_next(kire_video *v, const kire_image **frame, double *t, 
  * preceding keyframe). */
 kire_status kire_video_seek(kire_video *v, double t, kire_error *err);
 
+/* ---- writing (the same module: FFmpeg's encoders) ---- */
+
+typedef struct kire_video_writer kire_video_writer;
+
+/* Opens an encoder for RGB frames of width x height at fps; the container
+ * comes from the file name (mp4, mkv, mov, avi...). H.264 when FFmpeg has
+ * it, else MPEG-4 part 2. Written atomically: nothing appears at path until
+ * kire_video_writer_close succeeds. */
+kire_status kire_video_writer_open(const char *path, int width, int height, double fps, int overwrite,
+                                   kire_video_writer **out, kire_error *err);
+kire_status kire_video_writer_frame(kire_video_writer *w, const kire_image *rgb, kire_error *err);
+/* Flushes, finishes the file and moves it into place; frees w. */
+kire_status kire_video_writer_close(kire_video_writer *w, kire_error *err);
+/* Discards the output; frees w. */
+void kire_video_writer_abort(kire_video_writer *w);
+
 #ifdef __cplusplus
 }
 #endif

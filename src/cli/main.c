@@ -10,6 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "kire/convert.h"
 #include "kire/landmarks.h"
 #include "kire/video.h"
 
@@ -79,6 +80,7 @@ static void print_help(void)
 {
     printf("kire %s — video of a person to punchy 3D character motion\n\n"
            "usage:\n"
+           "  kire convert INPUT -o OUT.bvh [options]      video to character motion (BVH)\n"
            "  kire landmarks INPUT -o OUT.json [options]   3D body landmarks per frame\n\n"
            "options:\n"
            "  -o, --output PATH     output file (written atomically)\n"
@@ -90,14 +92,23 @@ static void print_help(void)
            "  --backend auto|xnnpack|reference  inference kernels (default auto)\n"
            "  --timestep MS         feed the smoothing filters a fixed step (MediaPipe test harness: 33.333)\n"
            "  --static              detect on every frame, no tracking or smoothing\n"
+           "convert only:\n"
+           "  --overlay OUT.mp4     also write the video with the fitted skeleton drawn on it\n"
+           "  --landmarks OUT.json  also write the landmarks (as kire landmarks)\n"
+           "  --fov DEG             camera field of view across the longer image side (default 60)\n"
+           "  --fps N               BVH frame rate (default: the video's)\n"
+           "  --units cm|m          BVH length unit (default cm)\n"
+           "  --in-place            keep the hips over the origin (no travel)\n"
            "  -q, --quiet           no progress bar or summary\n"
            "  -h, --help, --version\n",
            KIRE_VERSION);
 }
 
 typedef struct cli_opts {
+    const char *cmd;
     const char *input, *output, *models;
     kire_track_opts track;
+    kire_convert_opts conv;
     int force, quiet;
 } cli_opts;
 
@@ -115,7 +126,10 @@ static int parse_double(const char *s, double *out)
 static int parse_common(int argc, char **argv, cli_opts *o)
 {
     memset(o, 0, sizeof *o);
+    o->cmd = argv[1];
     kire_track_opts_default(&o->track);
+    kire_convert_opts_default(&o->conv);
+    int is_convert = !strcmp(argv[1], "convert");
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;
@@ -154,6 +168,29 @@ static int parse_common(int argc, char **argv, cli_opts *o)
             else if (!strcmp(val, "xnnpack")) o->track.pose.backend = KIRE_NN_XNNPACK;
             else if (!strcmp(val, "reference")) o->track.pose.backend = KIRE_NN_REFERENCE;
             else return usage_error("--backend must be auto, xnnpack or reference, not '%s'", val);
+        } else if (is_convert && !strcmp(a, "--overlay")) {
+            NEED_VAL;
+            o->conv.overlay_out = val;
+        } else if (is_convert && !strcmp(a, "--landmarks")) {
+            NEED_VAL;
+            o->conv.landmarks_out = val;
+        } else if (is_convert && !strcmp(a, "--fov")) {
+            NEED_VAL;
+            double d;
+            if (!parse_double(val, &d) || d < 10 || d > 170) return usage_error("--fov needs degrees between 10 and 170, not '%s'", val);
+            o->conv.fit.fov_deg = d;
+        } else if (is_convert && !strcmp(a, "--fps")) {
+            NEED_VAL;
+            double d;
+            if (!parse_double(val, &d) || d < 1 || d > 240) return usage_error("--fps needs 1..240, not '%s'", val);
+            o->conv.fit.fps = d;
+        } else if (is_convert && !strcmp(a, "--units")) {
+            NEED_VAL;
+            if (!strcmp(val, "cm")) o->conv.bvh_unit = 0.01;
+            else if (!strcmp(val, "m")) o->conv.bvh_unit = 1.0;
+            else return usage_error("--units must be cm or m, not '%s'", val);
+        } else if (is_convert && !strcmp(a, "--in-place")) {
+            o->conv.in_place = 1;
         } else if (!strcmp(a, "--static")) {
             o->track.pose.static_image_mode = 1;
         } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
@@ -222,6 +259,34 @@ static int cmd_landmarks(int argc, char **argv)
     return 0;
 }
 
+static int cmd_convert(int argc, char **argv)
+{
+    cli_opts o;
+    int rc = parse_common(argc, argv, &o);
+    if (rc >= 0) return rc;
+    kire_error err;
+    kire_error_clear(&err);
+    progress_state ps = {!o.quiet && isatty(2), -1};
+    o.conv.track = o.track;
+    o.conv.track.progress = progress_cb;
+    o.conv.track.progress_user = &ps;
+    o.conv.overwrite = o.force;
+    install_signals();
+    kire_convert_summary sum;
+    kire_status st = kire_convert(o.input, o.output, &o.conv, &sum, &err);
+    if (ps.show) fputc('\n', stderr);
+    if (st) return fail(&err);
+    if (!o.quiet) {
+        fprintf(stderr, "kire: %lld frames, person found in %lld (frames %d-%d), %d BVH frames at %.3g fps, "
+                        "hips travelled %.2f m, %.1f s -> %s\n",
+                (long long)sum.track.frames, (long long)sum.track.frames_with_person, sum.fit.first_frame,
+                sum.fit.last_frame, sum.out_frames, sum.fps, sum.fit.root_travel, sum.seconds, o.output);
+        if (o.conv.overlay_out) fprintf(stderr, "kire: overlay -> %s\n", o.conv.overlay_out);
+        if (o.conv.landmarks_out) fprintf(stderr, "kire: landmarks -> %s\n", o.conv.landmarks_out);
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2 || !strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
@@ -233,5 +298,6 @@ int main(int argc, char **argv)
         return 0;
     }
     if (!strcmp(argv[1], "landmarks")) return cmd_landmarks(argc, argv);
+    if (!strcmp(argv[1], "convert")) return cmd_convert(argc, argv);
     return usage_error("unknown command '%s'", argv[1]);
 }

@@ -80,7 +80,7 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
         }
         s.frames++;
         if (o.progress) {
-            kire_progress p = {s.frames, total > s.frames ? total : 0, now_s() - t0, t};
+            kire_progress p = {"tracking", s.frames, total > s.frames ? total : 0, now_s() - t0, t};
             if (o.progress(o.progress_user, &p)) {
                 st = kire_error_set(err, KIRE_ERR_INTERRUPTED, "interrupted after %lld frames; nothing was written",
                                     (long long)s.frames);

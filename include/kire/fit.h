@@ -1,0 +1,69 @@
+/*
+ * kire/fit.h — from body landmarks to a character's skeleton motion.
+ *
+ * Kire's skeleton (joint order = BVH order):
+ *   Hips > Spine > Chest > Neck > Head
+ *                  Chest > LeftShoulder > LeftArm > LeftForeArm > LeftHand
+ *                  Chest > RightShoulder > RightArm > RightForeArm > RightHand
+ *   Hips > LeftUpLeg > LeftLeg > LeftFoot > LeftToeBase   (and Right...)
+ * Rest pose: T-pose facing +Z, Y up, arms along +-X. Bone lengths are
+ * estimated once per clip (medians over confidently seen frames), so they
+ * are exactly constant; every joint gets a rotation each frame; the hips
+ * travel through the world, placed by the perspective position and size of
+ * the body in the image; the floor (Y = 0) is under the feet.
+ */
+#ifndef KIRE_FIT_H
+#define KIRE_FIT_H
+
+#include "kire/landmarks.h"
+#include "kire/motion.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum {
+    KIRE_J_HIPS = 0, KIRE_J_SPINE, KIRE_J_CHEST, KIRE_J_NECK, KIRE_J_HEAD,
+    KIRE_J_LSHOULDER, KIRE_J_LARM, KIRE_J_LFOREARM, KIRE_J_LHAND,
+    KIRE_J_RSHOULDER, KIRE_J_RARM, KIRE_J_RFOREARM, KIRE_J_RHAND,
+    KIRE_J_LUPLEG, KIRE_J_LLEG, KIRE_J_LFOOT, KIRE_J_LTOE,
+    KIRE_J_RUPLEG, KIRE_J_RLEG, KIRE_J_RFOOT, KIRE_J_RTOE,
+    KIRE_J_COUNT
+};
+
+extern const char *const kire_joint_names[KIRE_J_COUNT];
+
+typedef struct kire_fit_opts {
+    double fov_deg;        /* camera field of view across the image's longer side (default 60) */
+    int root_motion;       /* 1 (default): hips travel through the world; 0: in place */
+    double root_smooth;    /* seconds, Gaussian sigma of the root depth track (default 0.2) */
+    double fps;            /* output frame rate; 0 = the landmarks' (source) rate */
+} kire_fit_opts;
+
+void kire_fit_opts_default(kire_fit_opts *o);
+
+typedef struct kire_fit_info {
+    int first_frame, last_frame;   /* source frames with a person: first and last */
+    int frames_with_person;
+    double start_time;             /* source time (s) of output frame 0 */
+    double focal_px;               /* pinhole camera used for the root */
+    double cx, cy;                 /* principal point (px) */
+    float cam_pos[3];              /* camera centre in the motion's world (m); it looks along -Z, Y up */
+    double root_travel;            /* path length of the hips over the floor (m) */
+    double height;                 /* standing height estimate (m) */
+} kire_fit_info;
+
+/* Fits Kire's skeleton to the landmarks. Frames before the first and after
+ * the last frame with a person are left out; gaps are interpolated; the
+ * result is resampled to a uniform frame rate. KIRE_ERR_NO_PERSON when no
+ * frame has a person. */
+kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts, kire_motion *out,
+                            kire_fit_info *info, kire_error *err);
+
+/* Projects world points (m) of the fitted motion into source-image pixels. */
+void kire_fit_project(const kire_fit_info *info, const float p[3], float px[2]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

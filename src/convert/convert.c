@@ -1,0 +1,201 @@
+/*
+ * convert.c — `kire convert`: the stages in order (track, fit, write), each
+ * output held in a temporary file until every stage has succeeded.
+ */
+#include "kire/convert.h"
+#include "kire/bvh.h"
+#include "kire/io.h"
+#include "kire/video.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+void kire_convert_opts_default(kire_convert_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    kire_track_opts_default(&o->track);
+    kire_fit_opts_default(&o->fit);
+    o->bvh_unit = 0.01;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+typedef struct frame_sink {
+    kire_landmarks_writer writer;
+    int opened;
+    const char *path, *input, *model;
+    int overwrite;
+    kire_frame_fn chained;
+    void *chained_user;
+} frame_sink;
+
+static kire_status sink_frame(void *user, const kire_track_frame *f, kire_error *err)
+{
+    frame_sink *s = user;
+    if (s->path) {
+        if (!s->opened) {
+            kire_landmarks_meta meta = {s->input, f->image->width, f->image->height, f->video->fps, s->model};
+            kire_status st = kire_landmarks_writer_open(&s->writer, s->path, &meta, s->overwrite, err);
+            if (st) return st;
+            s->opened = 1;
+        }
+        kire_status st = kire_landmarks_writer_frame(&s->writer, f->t, f->result, err);
+        if (st) return st;
+    }
+    return s->chained ? s->chained(s->chained_user, f, err) : KIRE_OK;
+}
+
+void kire_draw_skeleton(kire_image *img, const kire_motion *m, const float *wp, const float *ep, int k,
+                        const kire_fit_info *fit)
+{
+    const int J = m->skel.n_joints;
+    static const uint8_t left[3] = {255, 140, 0}, right[3] = {0, 170, 255}, mid_c[3] = {240, 240, 240};
+    float scale = (float)(img->height / 240.0);
+    for (int j = 0; j < J; j++) {
+        int p = m->skel.parent[j];
+        const char *nm = m->skel.name[j];
+        const uint8_t *c = strstr(nm, "Left") ? left : strstr(nm, "Right") ? right : mid_c;
+        float a[2], b[2];
+        kire_fit_project(fit, &wp[((size_t)k * J + j) * 3], b);
+        if (p >= 0) {
+            kire_fit_project(fit, &wp[((size_t)k * J + p) * 3], a);
+            kire_draw_line(img, a[0], a[1], b[0], b[1], 2.5f * scale, c);
+        }
+        if (m->skel.has_end[j]) {
+            kire_fit_project(fit, &ep[((size_t)k * J + j) * 3], a);
+            kire_draw_line(img, b[0], b[1], a[0], a[1], 2.0f * scale, c);
+        }
+        kire_draw_disc(img, b[0], b[1], 3.0f * scale, c);
+    }
+}
+
+static kire_status write_overlay(const char *input, const char *path, int overwrite, const kire_convert_opts *o,
+                                 const kire_motion *m, const kire_fit_info *fit, kire_video_writer **out,
+                                 kire_error *err)
+{
+    *out = NULL;
+    kire_video *v;
+    kire_status st = kire_video_open(input, &v, err);
+    if (st) return st;
+    const kire_video_info *info = kire_video_get_info(v);
+    const int J = m->skel.n_joints;
+    size_t nfj = (size_t)m->n_frames * J;
+    float *wp = malloc(nfj * 3 * sizeof(float)), *wr = malloc(nfj * 4 * sizeof(float)), *ep = malloc(nfj * 3 * sizeof(float));
+    kire_video_writer *w = NULL;
+    if (!wp || !wr || !ep) {
+        st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+        goto done;
+    }
+    kire_motion_fk(m, wp, wr);
+    kire_motion_fk_ends(m, wp, wr, ep);
+    double fps = info->fps > 0 && info->fps < 240 ? info->fps : 1.0 / m->frame_time;
+    if ((st = kire_video_writer_open(path, info->width, info->height, fps, overwrite, &w, err))) goto done;
+    if (o->track.start > 0 && (st = kire_video_seek(v, o->track.start, err))) goto done;
+    kire_image canvas = {0, 0, 0, NULL};
+    double t0 = now_s();
+    for (int64_t i = 0;; i++) {
+        const kire_image *f;
+        double t;
+        int got;
+        if ((st = kire_video_next(v, &f, &t, &got, err))) break;
+        if (!got || (o->track.end > 0 && t >= o->track.end)) break;
+        if (!canvas.data && (st = kire_image_alloc(&canvas, f->width, f->height, err))) break;
+        for (int r = 0; r < f->height; r++)
+            memcpy(canvas.data + (size_t)r * canvas.stride, f->data + (size_t)r * f->stride, (size_t)f->width * 3);
+        int k = (int)lround((t - fit->start_time) / m->frame_time);
+        if (k >= 0 && k < m->n_frames) kire_draw_skeleton(&canvas, m, wp, ep, k, fit);
+        if ((st = kire_video_writer_frame(w, &canvas, err))) break;
+        if (o->track.progress) {
+            kire_progress p = {"overlay", i + 1, info->frame_estimate, now_s() - t0, t};
+            if (o->track.progress(o->track.progress_user, &p)) {
+                st = kire_error_set(err, KIRE_ERR_INTERRUPTED, "interrupted while writing the overlay; nothing was written");
+                break;
+            }
+        }
+    }
+    kire_image_free(&canvas);
+done:
+    free(wp);
+    free(wr);
+    free(ep);
+    kire_video_close(v);
+    if (st) kire_video_writer_abort(w);
+    else *out = w;
+    return st;
+}
+
+kire_status kire_convert(const char *input, const char *bvh_out, const kire_convert_opts *opts,
+                         kire_convert_summary *sum, kire_error *err)
+{
+    kire_convert_opts o;
+    if (opts) o = *opts;
+    else kire_convert_opts_default(&o);
+    kire_convert_summary s;
+    memset(&s, 0, sizeof s);
+    double t_start = now_s();
+    kire_status st;
+    /* Refuse bad outputs before spending time on the video. */
+    if ((st = kire_output_check(bvh_out, o.overwrite, err))) return st;
+    if (o.landmarks_out && (st = kire_output_check(o.landmarks_out, o.overwrite, err))) return st;
+    if (o.overlay_out && (st = kire_output_check(o.overlay_out, o.overwrite, err))) return st;
+
+    kire_landmarks lm;
+    memset(&lm, 0, sizeof lm);
+    kire_motion m;
+    memset(&m, 0, sizeof m);
+    kire_atomic_file bvh;
+    memset(&bvh, 0, sizeof bvh);
+    kire_video_writer *overlay = NULL;
+    frame_sink sink = {.path = o.landmarks_out, .input = input, .model = kire_pose_model_name(o.track.pose.model),
+                       .overwrite = o.overwrite, .chained = o.track.on_frame, .chained_user = o.track.frame_user};
+    kire_track_opts to = o.track;
+    to.on_frame = sink_frame;
+    to.frame_user = &sink;
+    if ((st = kire_track_video(input, &to, &lm, &s.track, err))) goto fail;
+    if ((st = kire_fit_motion(&lm, &o.fit, &m, &s.fit, err))) {
+        if (st == KIRE_ERR_NO_PERSON) kire_error_prefix(err, "%s", input);
+        goto fail;
+    }
+    if (o.overlay_out && (st = write_overlay(input, o.overlay_out, o.overwrite, &o, &m, &s.fit, &overlay, err))) goto fail;
+    if (o.in_place)
+        for (int k = 0; k < m.n_frames; k++) {
+            m.local_pos[(size_t)k * m.skel.n_joints * 3] = 0;
+            m.local_pos[(size_t)k * m.skel.n_joints * 3 + 2] = 0;
+        }
+    if ((st = kire_atomic_open(&bvh, bvh_out, o.overwrite, err))) goto fail;
+    if ((st = kire_bvh_write_stream(bvh.f, &m, o.bvh_unit > 0 ? o.bvh_unit : 0.01, err))) goto fail;
+    /* Everything succeeded: commit the outputs. */
+    if ((st = kire_atomic_commit(&bvh, err))) goto fail;
+    if (sink.opened && (st = kire_landmarks_writer_commit(&sink.writer, err))) {
+        sink.opened = 0;
+        goto fail;
+    }
+    sink.opened = 0;
+    if (overlay) {
+        st = kire_video_writer_close(overlay, err);
+        overlay = NULL;
+        if (st) goto fail;
+    }
+    s.out_frames = m.n_frames;
+    s.fps = 1.0 / m.frame_time;
+    s.seconds = now_s() - t_start;
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+    if (sum) *sum = s;
+    return KIRE_OK;
+fail:
+    kire_atomic_abort(&bvh);
+    if (sink.opened) kire_landmarks_writer_abort(&sink.writer);
+    kire_video_writer_abort(overlay);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+    if (sum) *sum = s;
+    return st;
+}

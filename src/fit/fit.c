@@ -333,23 +333,25 @@ static int solve_root(const kire_landmarks *lm, int f, double focal, double cx, 
     return T[2] > 0.1;
 }
 
-/* Zero-phase Gaussian smoothing of a series sampled at times t. */
+/* Zero-phase smoothing of a series sampled at times t: a Gaussian-weighted
+ * local linear fit (keeps steady motion unbiased, also at the clip's ends). */
 static void gauss_smooth(const double *t, double *x, int n, double sigma, double *tmp)
 {
     if (sigma <= 0 || n < 3) return;
+    int lo = 0;
     for (int i = 0; i < n; i++) {
-        double s = 0, w = 0;
-        for (int k = i; k >= 0 && t[i] - t[k] < 3 * sigma; k--) {
-            double g = exp(-0.5 * (t[i] - t[k]) * (t[i] - t[k]) / (sigma * sigma));
-            s += g * x[k];
-            w += g;
+        while (t[i] - t[lo] > 3 * sigma) lo++;
+        double s0 = 0, s1 = 0, s2 = 0, sx = 0, stx = 0;
+        for (int k = lo; k < n && t[k] - t[i] < 3 * sigma; k++) {
+            double d = t[k] - t[i], g = exp(-0.5 * d * d / (sigma * sigma));
+            s0 += g;
+            s1 += g * d;
+            s2 += g * d * d;
+            sx += g * x[k];
+            stx += g * d * x[k];
         }
-        for (int k = i + 1; k < n && t[k] - t[i] < 3 * sigma; k++) {
-            double g = exp(-0.5 * (t[k] - t[i]) * (t[k] - t[i]) / (sigma * sigma));
-            s += g * x[k];
-            w += g;
-        }
-        tmp[i] = s / w;
+        double det = s0 * s2 - s1 * s1;
+        tmp[i] = det > 1e-12 * s0 * s0 ? (sx * s2 - stx * s1) / det : sx / s0;
     }
     memcpy(x, tmp, (size_t)n * sizeof *x);
 }

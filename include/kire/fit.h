@@ -33,6 +33,16 @@ enum {
 
 extern const char *const kire_joint_names[KIRE_J_COUNT];
 
+/* Body dimensions (m) that define Kire's skeleton. */
+typedef struct kire_body {
+    double hip_half, torso, neck_head, shoulder_half, upper_arm, forearm, hand, thigh, shin, foot, ankle_height;
+} kire_body;
+
+/* A 1.7 m adult. */
+void kire_body_default(kire_body *b);
+/* Kire's skeleton (T-pose rest, BVH channels) for the given body. */
+kire_status kire_skeleton_make(const kire_body *b, kire_skeleton *s, kire_error *err);
+
 typedef struct kire_fit_opts {
     double fov_deg;        /* camera field of view across the image's longer side (default 60) */
     int root_motion;       /* 1 (default): hips travel through the world; 0: in place */

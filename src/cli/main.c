@@ -12,6 +12,7 @@
 
 #include "kire/convert.h"
 #include "kire/landmarks.h"
+#include "kire/render.h"
 #include "kire/video.h"
 
 #define KIRE_VERSION "0.1.0"
@@ -81,7 +82,9 @@ static void print_help(void)
     printf("kire %s — video of a person to punchy 3D character motion\n\n"
            "usage:\n"
            "  kire convert INPUT -o OUT.bvh [options]      video to character motion (BVH)\n"
-           "  kire landmarks INPUT -o OUT.json [options]   3D body landmarks per frame\n\n"
+           "  kire landmarks INPUT -o OUT.json [options]   3D body landmarks per frame\n"
+           "  kire render-demo -o OUT.mp4 [--truth T.json] [--truth-bvh T.bvh] [--seconds S] [--size WxH]\n"
+           "                                               render Kire's built-in demo clip\n\n"
            "options:\n"
            "  -o, --output PATH     output file (written atomically)\n"
            "  --model lite|full|heavy  pose model (default full)\n"
@@ -287,6 +290,41 @@ static int cmd_convert(int argc, char **argv)
     return 0;
 }
 
+static int cmd_render_demo(int argc, char **argv)
+{
+    kire_demo_clip_opts o;
+    kire_demo_clip_opts_default(&o);
+    const char *out = NULL;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
+        double d;
+        if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && val) {
+            out = argv[++i];
+        } else if (!strcmp(a, "--truth") && val) {
+            o.truth_json = argv[++i];
+        } else if (!strcmp(a, "--truth-bvh") && val) {
+            o.truth_bvh = argv[++i];
+        } else if (!strcmp(a, "--seconds") && val) {
+            if (!parse_double(argv[++i], &d) || d <= 0 || d > 600) return usage_error("--seconds needs 0..600, not '%s'", argv[i]);
+            o.seconds = d;
+        } else if (!strcmp(a, "--size") && val) {
+            int w, h;
+            if (sscanf(argv[++i], "%dx%d", &w, &h) != 2 || w < 64 || h < 64 || w > 3840 || h > 2160)
+                return usage_error("--size needs WxH between 64x64 and 3840x2160, not '%s'", argv[i]);
+            o.width = w;
+            o.height = h;
+        } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
+            o.overwrite = 1;
+        } else {
+            return usage_error("render-demo: unexpected argument '%s'", a);
+        }
+    }
+    if (!out) return usage_error("%s needs an output: -o OUT.mp4", argv[1]);
+    kire_error err;
+    if (kire_render_demo_clip(out, &o, &err)) return fail(&err);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2 || !strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
@@ -299,5 +337,6 @@ int main(int argc, char **argv)
     }
     if (!strcmp(argv[1], "landmarks")) return cmd_landmarks(argc, argv);
     if (!strcmp(argv[1], "convert")) return cmd_convert(argc, argv);
+    if (!strcmp(argv[1], "render-demo")) return cmd_render_demo(argc, argv);
     return usage_error("unknown command '%s'", argv[1]);
 }

@@ -103,9 +103,22 @@ static v3 lmw(const kire_landmarks *lm, int f, int k)
 }
 static double vis(const kire_landmarks *lm, int f, int k) { return lm->image[((size_t)f * KIRE_POSE_N + k) * 5 + 3]; }
 
-typedef struct bones {
-    double hip_half, torso, neck_head, shoulder_half, upper_arm, forearm, hand, thigh, shin, foot, ankle_height;
-} bones;
+typedef kire_body bones;
+
+void kire_body_default(kire_body *b)
+{
+    b->hip_half = 0.095;
+    b->torso = 0.50;
+    b->neck_head = 0.15;
+    b->shoulder_half = 0.18;
+    b->upper_arm = 0.29;
+    b->forearm = 0.26;
+    b->hand = 0.08;
+    b->thigh = 0.43;
+    b->shin = 0.42;
+    b->foot = 0.16;
+    b->ankle_height = 0.08;
+}
 
 static int cmpd(const void *a, const void *b)
 {
@@ -356,6 +369,14 @@ static void gauss_smooth(const double *t, double *x, int n, double sigma, double
     memcpy(x, tmp, (size_t)n * sizeof *x);
 }
 
+kire_status kire_skeleton_make(const kire_body *b, kire_skeleton *s, kire_error *err)
+{
+    kire_status st = kire_skeleton_alloc(s, KIRE_J_COUNT, err);
+    if (st) return st;
+    build_skeleton(b, s);
+    return KIRE_OK;
+}
+
 void kire_fit_project(const kire_fit_info *info, const float p[3], float px[2])
 {
     double cxm = p[0] - info->cam_pos[0], cym = -(p[1] - info->cam_pos[1]), czm = -(p[2] - info->cam_pos[2]);
@@ -398,9 +419,8 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
     bones b;
     estimate_bones(lm, fr, n, &b, buf);
     kire_skeleton sk;
-    kire_status st = kire_skeleton_alloc(&sk, KIRE_J_COUNT, err);
+    kire_status st = kire_skeleton_make(&b, &sk, err);
     if (st) goto done;
-    build_skeleton(&b, &sk);
 
     /* Rotations per source frame. */
     solver_state ss;

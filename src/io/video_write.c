@@ -15,6 +15,7 @@
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
 #include <libavutil/imgutils.h>
+#include <libavutil/log.h>
 #include <libavutil/opt.h>
 #include <libswscale/swscale.h>
 
@@ -48,6 +49,7 @@ kire_status kire_video_writer_open(const char *path, int width, int height, doub
     *out = NULL;
     if (width < 2 || height < 2 || width > 16384 || height > 16384 || !(fps > 0 && fps < 1000))
         return kire_error_set(err, KIRE_ERR_ARG, "cannot encode %dx%d video at %g fps", width, height, fps);
+    av_log_set_level(AV_LOG_QUIET);
     kire_video_writer *w = calloc(1, sizeof *w);
     if (!w) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     kire_status st = kire_atomic_open(&w->af, path, overwrite, err);

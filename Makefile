@@ -23,6 +23,8 @@ test: build
 
 bench: build
 	@$(BUILD)/kire_bench
+	@echo
+	@bench/bench_convert.sh $(BUILD)
 
 asan: setup
 	@cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DKIRE_SANITIZE=ON >/dev/null

@@ -18,8 +18,11 @@ typedef struct nn_xnn nn_xnn;
 /* Builds the subgraph over buf (the session's tensor buffers). in_xnn[k]
  * is set to 1 for operators XNNPACK runs; the others are left to the
  * reference kernels, run after the subgraph in model order. */
-kire_status nn_xnn_create(const kire_nn_model *m, int threads, float *const *buf, nn_xnn **out,
+kire_status nn_xnn_create(const kire_nn_model *m, int threads, float **buf, unsigned char *own, nn_xnn **out,
                           int *in_xnn, kire_error *err);
+/* Allocates buf[t] for tensor t if it has none yet (64-byte aligned, zeroed,
+ * with slack past the end for vector reads). Returns 0 on out of memory. */
+int nn_ensure_buffer(const kire_nn_model *m, int t, float **buf, unsigned char *own);
 kire_status nn_xnn_run(nn_xnn *x, kire_error *err);
 void nn_xnn_free(nn_xnn *x);
 int nn_xnn_available(void);

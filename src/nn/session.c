@@ -26,6 +26,19 @@ const char *kire_nn_backend_name(kire_nn_backend b)
     }
 }
 
+int nn_ensure_buffer(const kire_nn_model *m, int t, float **buf, unsigned char *own)
+{
+    if (buf[t]) return 1;
+    const kire_nn_tensor *kt = &m->tensors[t];
+    /* XNNPACK may read a few bytes past a buffer's end (XNN_EXTRA_BYTES = 16). */
+    size_t bytes = (kt->count * sizeof(float) + 64 + 63) / 64 * 64;
+    buf[t] = aligned_alloc(64, bytes);
+    if (!buf[t]) return 0;
+    memset(buf[t], 0, bytes);
+    own[t] = 1;
+    return 1;
+}
+
 void kire_nn_session_free(kire_nn_session *s)
 {
     if (!s) return;
@@ -58,20 +71,15 @@ kire_status kire_nn_session_create(const kire_nn_model *m, const kire_nn_opts *o
     if (!s->buf || !s->own || !s->in_xnn) goto nomem;
     for (int i = 0; i < m->n_tensors; i++) {
         const kire_nn_tensor *t = &m->tensors[i];
-        if (t->is_const) {
-            s->buf[i] = t->f32 ? t->f32 : (float *)t->i32;
-            continue;
-        }
-        /* XNNPACK may read a few bytes past a buffer's end (XNN_EXTRA_BYTES = 16). */
-        s->buf[i] = aligned_alloc(64, ((t->count * sizeof(float) + 64) + 63) / 64 * 64);
-        if (!s->buf[i]) goto nomem;
-        memset(s->buf[i], 0, t->count * sizeof(float));
-        s->own[i] = 1;
+        if (t->is_const) s->buf[i] = t->f32 ? t->f32 : (float *)t->i32;
     }
+    /* Only tensors the session itself touches get buffers: with XNNPACK that is
+     * the graph's inputs and outputs and whatever the reference tail ops use;
+     * XNNPACK plans its internal activations in its own arena. */
     s->backend = KIRE_NN_REFERENCE;
     if (o.backend != KIRE_NN_REFERENCE) {
         kire_error xe;
-        kire_status st = nn_xnn_create(m, o.threads, s->buf, &s->xnn, s->in_xnn, &xe);
+        kire_status st = nn_xnn_create(m, o.threads, s->buf, s->own, &s->xnn, s->in_xnn, &xe);
         if (st == KIRE_OK) {
             s->backend = KIRE_NN_XNNPACK;
         } else {
@@ -83,6 +91,17 @@ kire_status kire_nn_session_create(const kire_nn_model *m, const kire_nn_opts *o
             }
         }
     }
+    for (int k = 0; k < m->n_ops; k++) {
+        if (s->in_xnn[k]) continue;
+        const kire_nn_op *op = &m->ops[k];
+        for (int i = 0; i < op->n_in; i++)
+            if (op->in[i] >= 0 && !nn_ensure_buffer(m, op->in[i], s->buf, s->own)) goto nomem;
+        if (!nn_ensure_buffer(m, op->out[0], s->buf, s->own)) goto nomem;
+    }
+    for (int i = 0; i < m->n_inputs; i++)
+        if (!nn_ensure_buffer(m, m->inputs[i], s->buf, s->own)) goto nomem;
+    for (int i = 0; i < m->n_outputs; i++)
+        if (!nn_ensure_buffer(m, m->outputs[i], s->buf, s->own)) goto nomem;
     *out = s;
     return KIRE_OK;
 nomem:

@@ -77,8 +77,8 @@ void nn_xnn_free(nn_xnn *x)
         }                                                                                    \
     } while (0)
 
-kire_status nn_xnn_create(const kire_nn_model *m, int threads, float *const *buf, nn_xnn **out, int *in_xnn,
-                          kire_error *err)
+kire_status nn_xnn_create(const kire_nn_model *m, int threads, float **buf, unsigned char *own, nn_xnn **out,
+                          int *in_xnn, kire_error *err)
 {
     *out = NULL;
     if (xnn_initialize(NULL) != xnn_status_success)
@@ -231,6 +231,10 @@ kire_status nn_xnn_create(const kire_nn_model *m, int threads, float *const *buf
         for (int i = 0; i < m->n_inputs; i++)
             if (m->inputs[i] == t) is_input = 1;
         if (!is_input && !ext_out[t]) continue;
+        if (!nn_ensure_buffer(m, t, buf, own)) {
+            st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory for model activations");
+            goto fail;
+        }
         x->ext[x->n_ext].id = vid[t];
         x->ext[x->n_ext].data = buf[t];
         x->n_ext++;
@@ -259,8 +263,8 @@ kire_status nn_xnn_run(nn_xnn *x, kire_error *err)
 #else /* !KIRE_HAVE_XNNPACK */
 
 int nn_xnn_available(void) { return 0; }
-kire_status nn_xnn_create(const kire_nn_model *m, int threads, float *const *buf, nn_xnn **out, int *in_xnn,
-                          kire_error *err)
+kire_status nn_xnn_create(const kire_nn_model *m, int threads, float **buf, unsigned char *own, nn_xnn **out,
+                          int *in_xnn, kire_error *err)
 {
     (void)m; (void)threads; (void)buf; (void)in_xnn;
     *out = NULL;

@@ -21,3 +21,4 @@ add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:
 kire_test(test_bvh)
 kire_test(test_fit)
 kire_test(test_render)
+kire_test(test_emphasis)

@@ -1,0 +1,100 @@
+/*
+ * kire/emphasis.h — kire emphasis (seed 3.2 and beyond): each motion
+ * block's control-point frames move toward the block's start through a
+ * monotone time map, so the path is covered early and eases into its end.
+ *
+ * The path is kept exactly: the effector is re-timed along its own original
+ * trajectory (a monotone warp of time inside each block, through the moved
+ * control points), never re-splined in space. The whole limb follows by
+ * two-bone IK from the unchanged shoulder or hip, the elbow or knee keeping
+ * its own (re-timed) bend direction; only the limb's joint rotations change,
+ * so bone lengths stay exact and the skeleton, joint order and channels are
+ * the input's. Block boundaries keep their frames and poses; strength 0
+ * gives the input back.
+ *
+ * Beyond the paper: the Cartoon Animation Filter (Wang et al. 2006,
+ * x* = x - A * sigma^2 * (x convolved with the Laplacian of a Gaussian):
+ * anticipation and follow-through), holds (stops stretched in time, whole
+ * body), and stepped output on twos or threes.
+ */
+#ifndef KIRE_EMPHASIS_H
+#define KIRE_EMPHASIS_H
+
+#include "kire/blocks.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct kire_emphasis_opts {
+    double strength;          /* 0 = none, 1 = default, up to 3 */
+    kire_block_opts blocks;   /* segmentation settings */
+    const char *limbs;        /* limb override (kire_limbs_find), NULL = by name */
+    unsigned limb_mask;       /* bit per kire_limb_kind; default all four */
+    double cartoon;           /* Cartoon Animation Filter amount A (0 = off) */
+    double cartoon_sigma;     /* its Gaussian, seconds (default 0.05) */
+    double hold;              /* stretch stops by this fraction of their length (0 = off) */
+    int step;                 /* 1 = every frame, 2 = on twos, 3 = on threes */
+} kire_emphasis_opts;
+
+void kire_emphasis_opts_default(kire_emphasis_opts *o);
+/* Named presets: "none", "subtle", "default", "anime", "snappy", "cartoon". */
+kire_status kire_emphasis_preset(const char *name, kire_emphasis_opts *o, kire_error *err);
+extern const char *const kire_emphasis_preset_names[];
+
+typedef struct kire_limb_report {
+    int found, is_hand;
+    kire_limb limb;
+    double spacing_m;         /* minimum sample spacing used (m) */
+    int still_frames;
+    kire_blocks blocks;       /* segmentation of the (held) input */
+    float *cp_new_frame;      /* [n_cp] control-point frames after emphasis */
+    float *warp;              /* [F] for each output frame, the source time it shows (frames) */
+} kire_limb_report;
+
+typedef struct kire_emphasis_report {
+    kire_limb_report limb[KIRE_LIMB_COUNT];
+    kire_motion base;         /* the input after holds (= input when hold is 0) */
+} kire_emphasis_report;
+
+/* Emphasises in into out (a new motion). rep (may be NULL) receives the
+ * segmentation and timing for plots and metrics; free it with
+ * kire_emphasis_report_free. */
+kire_status kire_emphasize(const kire_motion *in, const kire_emphasis_opts *opts, kire_motion *out,
+                           kire_emphasis_report *rep, kire_error *err);
+void kire_emphasis_report_free(kire_emphasis_report *rep);
+
+/* ---- metrics ---- */
+typedef struct kire_block_metrics {
+    int first_frame, last_frame, n_cp;
+    double peak_in, peak_out;       /* normalised time to peak speed (0..1) */
+    double cover25_in, cover25_out; /* fraction of the path covered in the first 25 % of the block's time */
+    double path_dev_mm;             /* max distance of the output from the input path */
+} kire_block_metrics;
+
+typedef struct kire_limb_metrics {
+    int n_blocks, n_motion_blocks;  /* motion blocks: 3 or more control points */
+    kire_block_metrics *block;
+    double median_peak_in, median_peak_out, median_cover25_in, median_cover25_out;
+    double max_path_dev_mm;
+    double reconstruction_rms_mm;   /* reconstruction (no emphasis) vs the trajectory */
+} kire_limb_metrics;
+
+typedef struct kire_emphasis_metrics {
+    kire_limb_metrics limb[KIRE_LIMB_COUNT];
+    double boundary_pose_error_m;   /* max joint displacement at block boundaries */
+    double bone_length_change_m;    /* max |length out - length in| over bones and frames */
+    double foot_slide_in_mm, foot_slide_out_mm; /* mean horizontal foot speed in contact frames (mm/frame) */
+    double max_strength_change_m;   /* max joint displacement over all frames */
+} kire_emphasis_metrics;
+
+/* Measures out against the report's base (requires step 1 for per-frame
+ * comparisons; boundaries and paths are compared per frame). */
+kire_status kire_emphasis_measure(const kire_emphasis_report *rep, const kire_motion *out, kire_emphasis_metrics *m,
+                                  kire_error *err);
+void kire_emphasis_metrics_free(kire_emphasis_metrics *m);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,248 @@
+/*
+ * test_emphasis.c — motion blocks and emphasis: planted stops and sharp
+ * turns found where they are, reconstruction close to the input, and on
+ * every shared mocap file at the default strength: hand blocks peak early,
+ * paths kept, boundary poses and bone lengths exact, no added foot sliding,
+ * strength 0 gives the input back; limbs found by name; options.
+ */
+#include "test_util.h"
+
+#include "kire/bvh.h"
+#include "kire/emphasis.h"
+#include "kire/fit.h"
+#include "kire/render.h"
+
+/* A hand path: still until frame 20, a straight reach to frame 50, still until 70,
+ * then a V: out to frame 90 and back along a line at 60 degrees to frame 110. */
+static int planted(float *x, int *stops, int *turn)
+{
+    int F = 130;
+    for (int f = 0; f < F; f++) {
+        double px, py;
+        if (f <= 20) px = 0, py = 0;
+        else if (f <= 50) {
+            double s = (f - 20) / 30.0; /* constant speed: the stop's ends are sharp */
+            px = 0.4 * s, py = 0;
+        } else if (f <= 70) px = 0.4, py = 0;
+        else if (f <= 90) {
+            double s = (f - 70) / 20.0;
+            px = 0.4 + 0.3 * s, py = 0.3 * s;
+        } else if (f <= 110) {
+            double s = (f - 90) / 20.0;
+            px = 0.7 - 0.3 * s * cos(M_PI / 3) * 2, py = 0.3 + 0.3 * s * 0.1;
+        } else px = 0.4, py = 0.33;
+        x[f * 3] = (float)px;
+        x[f * 3 + 1] = (float)py;
+        x[f * 3 + 2] = 0;
+    }
+    stops[0] = 20;
+    stops[1] = 50;
+    stops[2] = 70;
+    *turn = 90;
+    return F;
+}
+
+static int has_boundary_near(const kire_blocks *b, int frame, int tol)
+{
+    for (int i = 0; i < b->n_cp; i++)
+        if (b->cp_boundary[i] && abs(b->cp_frame[i] - frame) <= tol) return 1;
+    return 0;
+}
+
+static void test_planted_stops_and_turns(void **state)
+{
+    (void)state;
+    float x[130 * 3];
+    int stops[3], turn;
+    int F = planted(x, stops, &turn);
+    kire_blocks b;
+    kire_error err;
+    assert_int_equal(kire_segment(x, F, 0.02, 5, 90, &b, &err), KIRE_OK);
+    assert_true(b.cp_boundary[0] && b.cp_frame[0] == 0);
+    for (int i = 0; i < 3; i++)
+        if (!has_boundary_near(&b, stops[i], 2)) fail_msg("no boundary within 2 frames of the stop at %d", stops[i]);
+    if (!has_boundary_near(&b, turn, 2)) fail_msg("no boundary within 2 frames of the sharp turn at %d", turn);
+    /* The reach between the stops is one block of several control points, no boundary inside. */
+    for (int i = 0; i < b.n_cp; i++)
+        if (b.cp_boundary[i]) assert_false(b.cp_frame[i] > 24 && b.cp_frame[i] < 47);
+    /* Reconstruction through the control points stays close. */
+    float rec[130 * 3];
+    kire_blocks_reconstruct(&b, F, rec);
+    double se = 0;
+    for (int f = 0; f < F; f++)
+        for (int c = 0; c < 3; c++) se += pow(rec[f * 3 + c] - x[f * 3 + c], 2);
+    double rms = sqrt(se / F);
+    print_message("planted path: %d control points, %d blocks, reconstruction RMS %.2f mm\n", b.n_cp, b.n_blocks, rms * 1000);
+    assert_true(rms < 0.005);
+    kire_blocks_free(&b);
+}
+
+static const char *mocap[] = {
+    "bvh/bandai-namco/dataset-1_bow_normal_001.bvh",   "bvh/bandai-namco/dataset-1_dance-short_normal_001.bvh",
+    "bvh/bandai-namco/dataset-1_kick_normal_001.bvh",  "bvh/bandai-namco/dataset-1_punch_normal_001.bvh",
+    "bvh/bandai-namco/dataset-1_run_normal_001.bvh",   "bvh/bandai-namco/dataset-1_walk_normal_001.bvh",
+    "bvh/bandai-namco/dataset-2_walk_normal_001.bvh",  "bvh/cmu/131_01.bvh",
+    "bvh/cmu/131_03.bvh",                              "bvh/cmu/salsa_60_01.bvh",
+};
+
+static int cmpd(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void test_shared_mocap_targets(void **state)
+{
+    (void)state;
+    double peaks[4096];
+    int np = 0, ran = 0;
+    for (size_t i = 0; i < sizeof mocap / sizeof mocap[0]; i++) {
+        const char *p = shared_path(mocap[i]);
+        if (!p) continue;
+        kire_motion in, out, zero;
+        kire_error err;
+        assert_int_equal(kire_bvh_read(p, NULL, &in, &err), KIRE_OK);
+        kire_emphasis_opts o;
+        kire_emphasis_opts_default(&o);
+        kire_emphasis_report rep;
+        if (kire_emphasize(&in, &o, &out, &rep, &err)) fail_msg("%s: %s", mocap[i], err.msg);
+        for (int l = 0; l < KIRE_LIMB_COUNT; l++) assert_true(rep.limb[l].found);
+        kire_emphasis_metrics m;
+        assert_int_equal(kire_emphasis_measure(&rep, &out, &m, &err), KIRE_OK);
+        double hand_dev = fmax(m.limb[0].max_path_dev_mm, m.limb[1].max_path_dev_mm);
+        double foot_dev = fmax(m.limb[2].max_path_dev_mm, m.limb[3].max_path_dev_mm);
+        print_message("%s: blocks %d/%d/%d/%d, hand peak %.2f->%.2f, path %.3f/%.3f mm, recon %.1f mm, "
+                      "boundary %.1g m, bones %.1g m, slide %.3f->%.3f mm/frame\n",
+                      mocap[i], m.limb[0].n_blocks, m.limb[1].n_blocks, m.limb[2].n_blocks, m.limb[3].n_blocks,
+                      m.limb[0].median_peak_in, m.limb[0].median_peak_out, hand_dev, foot_dev,
+                      m.limb[0].reconstruction_rms_mm, m.boundary_pose_error_m, m.bone_length_change_m,
+                      m.foot_slide_in_mm, m.foot_slide_out_mm);
+        for (int l = 0; l < 2; l++)
+            for (int k = 0; k < m.limb[l].n_blocks; k++)
+                if (m.limb[l].block[k].n_cp >= 3 && np < 4096) peaks[np++] = m.limb[l].block[k].peak_out;
+        assert_true(hand_dev <= 1.0);
+        assert_true(foot_dev <= 5.0);
+        assert_true(m.boundary_pose_error_m <= 1e-6);
+        assert_true(m.bone_length_change_m <= 1e-6);
+        assert_true(m.foot_slide_out_mm <= m.foot_slide_in_mm + 1.0);
+        /* Same skeleton, joint order and channels. */
+        assert_int_equal(out.skel.n_joints, in.skel.n_joints);
+        assert_int_equal(out.n_frames, in.n_frames);
+        for (int j = 0; j < in.skel.n_joints; j++) {
+            assert_string_equal(out.skel.name[j], in.skel.name[j]);
+            assert_memory_equal(out.skel.channel[j], in.skel.channel[j], 6);
+        }
+        /* Strength 0 gives the input back. */
+        o.strength = 0;
+        kire_emphasis_report rep0;
+        assert_int_equal(kire_emphasize(&in, &o, &zero, &rep0, &err), KIRE_OK);
+        kire_emphasis_metrics m0;
+        assert_int_equal(kire_emphasis_measure(&rep0, &zero, &m0, &err), KIRE_OK);
+        assert_true(m0.max_strength_change_m <= 1e-6);
+        kire_emphasis_metrics_free(&m0);
+        kire_emphasis_report_free(&rep0);
+        kire_motion_free(&zero);
+        kire_emphasis_metrics_free(&m);
+        kire_emphasis_report_free(&rep);
+        kire_motion_free(&out);
+        kire_motion_free(&in);
+        ran++;
+    }
+    if (!ran) skip();
+    qsort(peaks, (size_t)np, sizeof *peaks, cmpd);
+    print_message("median normalised time to peak speed over %d hand blocks: %.3f\n", np, peaks[np / 2]);
+    assert_true(peaks[np / 2] <= 0.25);
+}
+
+/* Emphasis on Kire's own demo motion; options: holds, stepped output, the cartoon filter. */
+static void test_options_on_demo_motion(void **state)
+{
+    (void)state;
+    kire_motion in, out;
+    kire_error err;
+    assert_int_equal(kire_demo_motion(4, 30, &in, &err), KIRE_OK);
+    kire_emphasis_opts o;
+    kire_emphasis_opts_default(&o);
+    o.step = 2;
+    assert_int_equal(kire_emphasize(&in, &o, &out, NULL, &err), KIRE_OK);
+    const int J = in.skel.n_joints;
+    for (int k = 1; k < out.n_frames; k += 2)
+        assert_memory_equal(&out.local_rot[(size_t)k * J * 4], &out.local_rot[(size_t)(k - 1) * J * 4], (size_t)J * 4 * sizeof(float));
+    kire_motion_free(&out);
+    o.step = 1;
+    o.hold = 0.5;
+    assert_int_equal(kire_emphasize(&in, &o, &out, NULL, &err), KIRE_OK);
+    print_message("holds: %d frames -> %d\n", in.n_frames, out.n_frames);
+    assert_true(out.n_frames > in.n_frames);
+    kire_motion_free(&out);
+    /* The cartoon filter moves the hand against the motion before a fast move (anticipation). */
+    kire_emphasis_opts c;
+    kire_emphasis_opts_default(&c);
+    c.strength = 0;
+    c.cartoon = 2.0;
+    kire_emphasis_report rep;
+    assert_int_equal(kire_emphasize(&in, &c, &out, &rep, &err), KIRE_OK);
+    kire_emphasis_metrics m;
+    assert_int_equal(kire_emphasis_measure(&rep, &out, &m, &err), KIRE_OK);
+    assert_true(m.max_strength_change_m > 0.01);
+    assert_true(m.bone_length_change_m <= 1e-6);
+    kire_emphasis_metrics_free(&m);
+    kire_emphasis_report_free(&rep);
+    kire_motion_free(&out);
+    /* Presets exist; unknown ones are refused. */
+    for (int i = 0; kire_emphasis_preset_names[i]; i++) assert_int_equal(kire_emphasis_preset(kire_emphasis_preset_names[i], &o, &err), KIRE_OK);
+    assert_int_equal(kire_emphasis_preset("wobbly", &o, &err), KIRE_ERR_ARG);
+    kire_motion_free(&in);
+}
+
+static void test_limbs_by_name(void **state)
+{
+    (void)state;
+    kire_skeleton s;
+    kire_error err;
+    kire_body b;
+    kire_body_default(&b);
+    assert_int_equal(kire_skeleton_make(&b, &s, &err), KIRE_OK);
+    kire_limb l[KIRE_LIMB_COUNT];
+    int n;
+    assert_int_equal(kire_limbs_find(&s, NULL, l, &n, &err), KIRE_OK);
+    assert_int_equal(n, 4);
+    assert_int_equal(l[KIRE_LIMB_LEFT_HAND].end, KIRE_J_LHAND);
+    assert_int_equal(l[KIRE_LIMB_RIGHT_FOOT].root, KIRE_J_RUPLEG);
+    /* Mixamo names with a namespace. */
+    for (int j = 0; j < s.n_joints; j++) {
+        char nm[KIRE_NAME_MAX];
+        snprintf(nm, sizeof nm, "mixamorig:%s", s.name[j]);
+        memcpy(s.name[j], nm, sizeof nm);
+    }
+    assert_int_equal(kire_limbs_find(&s, NULL, l, &n, &err), KIRE_OK);
+    assert_int_equal(n, 4);
+    /* Override, and its errors. */
+    assert_int_equal(kire_limbs_find(&s, "left_hand=mixamorig:LeftArm,mixamorig:LeftForeArm,mixamorig:LeftHand", l, &n, &err), KIRE_OK);
+    assert_int_equal(kire_limbs_find(&s, "left_hand=Nope,LeftForeArm,LeftHand", l, &n, &err), KIRE_ERR_ARG);
+    assert_non_null(strstr(err.msg, "Nope"));
+    assert_int_equal(kire_limbs_find(&s, "tail=A,B,C", l, &n, &err), KIRE_ERR_ARG);
+    assert_int_equal(kire_limbs_find(&s, "left_hand=LeftArm,LeftHand,LeftForeArm", l, &n, &err), KIRE_ERR_ARG);
+    kire_skeleton_free(&s);
+    /* Every shared skeleton has its four limbs. */
+    for (size_t i = 0; i < sizeof mocap / sizeof mocap[0]; i++) {
+        const char *p = shared_path(mocap[i]);
+        if (!p) continue;
+        kire_motion m;
+        assert_int_equal(kire_bvh_read(p, NULL, &m, &err), KIRE_OK);
+        assert_int_equal(kire_limbs_find(&m.skel, NULL, l, &n, &err), KIRE_OK);
+        if (n != 4) fail_msg("%s: %d limbs found", mocap[i], n);
+        kire_motion_free(&m);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_planted_stops_and_turns),
+        cmocka_unit_test(test_shared_mocap_targets),
+        cmocka_unit_test(test_options_on_demo_motion),
+        cmocka_unit_test(test_limbs_by_name),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -21,6 +21,7 @@
 #define KIRE_EMPHASIS_H
 
 #include "kire/blocks.h"
+#include "kire/image.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -93,6 +94,25 @@ typedef struct kire_emphasis_metrics {
 kire_status kire_emphasis_measure(const kire_emphasis_report *rep, const kire_motion *out, kire_emphasis_metrics *m,
                                   kire_error *err);
 void kire_emphasis_metrics_free(kire_emphasis_metrics *m);
+
+/* Writes the segmentation, timing and metrics as JSON (atomically). */
+kire_status kire_emphasis_write_stats(const char *path, int overwrite, const char *source,
+                                      const kire_emphasis_opts *opts, const kire_emphasis_report *rep,
+                                      const kire_emphasis_metrics *m, kire_error *err);
+
+/* ---- pictures (cairo) ---- */
+typedef struct kire_plot_thumb {
+    int frame;                /* frame of the motion it shows */
+    const kire_image *image;
+} kire_plot_thumb;
+
+/* Draws, like the paper's Fig. 3, each limb's control points coloured by
+ * block with boundaries marked (and thumbnails of the frames where the
+ * right hand's blocks start and end, when given), and, like Fig. 4, each
+ * control point's frame before and after emphasis with the speed curves
+ * before and after. Writes a PNG atomically. */
+kire_status kire_plot_blocks(const char *png_path, int overwrite, const char *title, const kire_emphasis_report *rep,
+                             const kire_motion *out, const kire_plot_thumb *thumbs, int n_thumbs, kire_error *err);
 
 #ifdef __cplusplus
 }

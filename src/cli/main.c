@@ -10,6 +10,10 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <math.h>
+#include <strings.h>
+
+#include "kire/bvh.h"
 #include "kire/convert.h"
 #include "kire/landmarks.h"
 #include "kire/render.h"
@@ -82,6 +86,8 @@ static void print_help(void)
     printf("kire %s — video of a person to punchy 3D character motion\n\n"
            "usage:\n"
            "  kire convert INPUT -o OUT.bvh [options]      video to character motion (BVH)\n"
+           "  kire emphasize IN.bvh -o OUT.bvh [--strength S] [emphasis options]   kire emphasis on any BVH\n"
+           "  kire blocks INPUT [--plot OUT.png] [--stats OUT.json]  motion blocks of a BVH or video\n"
            "  kire landmarks INPUT -o OUT.json [options]   3D body landmarks per frame\n"
            "  kire render-demo -o OUT.mp4 [--truth T.json] [--truth-bvh T.bvh] [--seconds S] [--size WxH]\n"
            "                                               render Kire's built-in demo clip\n\n"
@@ -102,6 +108,15 @@ static void print_help(void)
            "  --fps N               BVH frame rate (default: the video's)\n"
            "  --units cm|m          BVH length unit (default cm)\n"
            "  --in-place            keep the hips over the origin (no travel)\n"
+           "emphasis (convert, emphasize, blocks):\n"
+           "  --emphasis S, --strength S  snap toward each block's start: 0 none, 1 default, up to 3\n"
+           "  --preset NAME         none, subtle, default, anime, snappy, cartoon\n"
+           "  --hold H              stretch the stops by H of their length (whole body)\n"
+           "  --cartoon A           anticipation and follow-through (Cartoon Animation Filter amount)\n"
+           "  --step 1|2|3          every frame, on twos, on threes\n"
+           "  --spacing F, --still SEC  segmentation: sample spacing (fraction of limb length), still time\n"
+           "  --limbs SPEC          joints of unusual skeletons: left_hand=A,B,C;right_foot=D,E,F\n"
+           "  --stats OUT.json, --plot OUT.png  (emphasize, blocks) numbers and pictures\n"
            "  -q, --quiet           no progress bar or summary\n"
            "  -h, --help, --version\n",
            KIRE_VERSION);
@@ -109,6 +124,7 @@ static void print_help(void)
 
 typedef struct cli_opts {
     const char *cmd;
+    const char *stats, *plot;
     const char *input, *output, *models;
     kire_track_opts track;
     kire_convert_opts conv;
@@ -123,6 +139,60 @@ static int parse_double(const char *s, double *out)
     if (errno || end == s || *end) return 0;
     *out = v;
     return 1;
+}
+
+/* Emphasis options shared by convert, emphasize and blocks. Returns 1 if a[i]
+ * was one (advancing *i past its value), 0 if not, or an exit code + 100. */
+static int parse_emphasis(int argc, char **argv, int *i, kire_emphasis_opts *e, int *on)
+{
+    const char *a = argv[*i], *val = *i + 1 < argc ? argv[*i + 1] : NULL;
+    double d;
+    static const char *const num_opts[] = {"--strength", "--emphasis", "--hold", "--cartoon", "--step", "--spacing", "--still", NULL};
+    int is_num = 0;
+    for (int k = 0; num_opts[k]; k++) is_num |= !strcmp(a, num_opts[k]);
+    if (is_num) {
+        if (!val) return 100 + usage_error("option %s needs a value", a);
+        if (!parse_double(val, &d)) return 100 + usage_error("option needs a number, not '%s'", val);
+        (*i)++;
+        if (!strcmp(a, "--strength") || !strcmp(a, "--emphasis")) {
+            if (d < 0 || d > 3) return 100 + usage_error("--strength must be between 0 and 3, not '%s'", val);
+            e->strength = d;
+        } else if (!strcmp(a, "--hold")) {
+            if (d < 0 || d > 4) return 100 + usage_error("--hold must be between 0 and 4, not '%s'", val);
+            e->hold = d;
+        } else if (!strcmp(a, "--cartoon")) {
+            if (d < 0 || d > 10) return 100 + usage_error("--cartoon must be between 0 and 10, not '%s'", val);
+            e->cartoon = d;
+        } else if (!strcmp(a, "--step")) {
+            if (d != 1 && d != 2 && d != 3) return 100 + usage_error("--step must be 1, 2 (on twos) or 3 (on threes), not '%s'", val);
+            e->step = (int)d;
+        } else if (!strcmp(a, "--spacing")) {
+            if (d <= 0 || d > 1) return 100 + usage_error("--spacing is a fraction of the limb length (0..1), not '%s'", val);
+            e->blocks.spacing = d;
+        } else {
+            if (d <= 0 || d > 5) return 100 + usage_error("--still needs seconds (0..5), not '%s'", val);
+            e->blocks.still_seconds = d;
+        }
+        *on = 1;
+        return 1;
+    }
+    if (!strcmp(a, "--preset")) {
+        if (!val) return 100 + usage_error("option %s needs a value", a);
+        kire_error err;
+        kire_block_opts keep = e->blocks;
+        if (kire_emphasis_preset(val, e, &err)) return 100 + fail(&err);
+        e->blocks = keep;
+        (*i)++;
+        *on = 1;
+        return 1;
+    }
+    if (!strcmp(a, "--limbs")) {
+        if (!val) return 100 + usage_error("option %s needs a value", a);
+        e->limbs = val;
+        (*i)++;
+        return 1;
+    }
+    return 0;
 }
 
 /* Returns -1 on success, else an exit code. */
@@ -141,6 +211,9 @@ static int parse_common(int argc, char **argv, cli_opts *o)
         if (!val) return usage_error("option %s needs a value", a); \
         i++;                                                         \
     } while (0)
+        int er = is_convert ? parse_emphasis(argc, argv, &i, &o->conv.emphasis, &o->conv.emphasize) : 0;
+        if (er >= 100) return er - 100;
+        if (er == 1) continue;
         if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
             NEED_VAL;
             o->output = val;
@@ -290,6 +363,156 @@ static int cmd_convert(int argc, char **argv)
     return 0;
 }
 
+static int ends_with(const char *s, const char *suf)
+{
+    size_t a = strlen(s), b = strlen(suf);
+    return a >= b && !strcasecmp(s + a - b, suf);
+}
+
+/* kire emphasize IN.bvh -o OUT.bvh and kire blocks INPUT: options after the command. */
+static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
+{
+    kire_emphasis_opts e;
+    kire_emphasis_opts_default(&e);
+    kire_track_opts track;
+    kire_track_opts_default(&track);
+    kire_fit_opts fit;
+    kire_fit_opts_default(&fit);
+    const char *in = NULL, *out = NULL, *stats = NULL, *plot = NULL;
+    int force = 0, quiet = 0, on = 0;
+    double unit = 0;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
+        int er = parse_emphasis(argc, argv, &i, &e, &on);
+        if (er >= 100) return er - 100;
+        if (er == 1) continue;
+        if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && !is_blocks) {
+            if (!val) return usage_error("option %s needs a value", a);
+            out = argv[++i];
+        } else if (!strcmp(a, "--stats") || !strcmp(a, "--plot")) {
+            if (!val) return usage_error("option %s needs a value", a);
+            if (!strcmp(a, "--stats")) stats = argv[++i];
+            else plot = argv[++i];
+        } else if (!strcmp(a, "--units") && val && !is_blocks) {
+            i++;
+            if (!strcmp(val, "cm")) unit = 0.01;
+            else if (!strcmp(val, "m")) unit = 1;
+            else return usage_error("--units must be cm or m, not '%s'", val);
+        } else if (!strcmp(a, "--model") && val) {
+            i++;
+            if (!strcmp(val, "lite")) track.pose.model = KIRE_POSE_LITE;
+            else if (!strcmp(val, "full")) track.pose.model = KIRE_POSE_FULL;
+            else if (!strcmp(val, "heavy")) track.pose.model = KIRE_POSE_HEAVY;
+            else return usage_error("--model must be lite, full or heavy, not '%s'", val);
+        } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
+            force = 1;
+        } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
+            quiet = 1;
+        } else if (a[0] == '-' && a[1]) {
+            return usage_error("unknown option %s", a);
+        } else if (!in) {
+            in = a;
+        } else {
+            return usage_error("unexpected argument '%s'", a);
+        }
+    }
+    if (!in) return usage_error("%s needs an input file", argv[1]);
+    if (!is_blocks && !out) return usage_error("%s needs an output: -o OUT.bvh", argv[1]);
+    if (is_blocks && !stats && !plot) return usage_error("%s needs --plot OUT.png and/or --stats OUT.json", argv[1]);
+    (void)on;
+    kire_error err;
+    kire_error_clear(&err);
+    if ((out && kire_output_check(out, force, &err)) || (stats && kire_output_check(stats, force, &err)) ||
+        (plot && kire_output_check(plot, force, &err)))
+        return fail(&err);
+    install_signals();
+    kire_motion m;
+    kire_fit_info fi;
+    memset(&fi, 0, sizeof fi);
+    int from_video = !ends_with(in, ".bvh");
+    kire_status st;
+    if (from_video) {
+        if (!is_blocks) return usage_error("emphasize reads a BVH file; for a video use: kire convert %s -o OUT.bvh --emphasis 1", in);
+        progress_state ps = {!quiet && isatty(2), -1};
+        track.progress = progress_cb;
+        track.progress_user = &ps;
+        st = kire_motion_from_video(in, &track, &fit, &m, &fi, NULL, &err);
+        if (ps.show) fputc('\n', stderr);
+    } else {
+        st = kire_bvh_read(in, NULL, &m, &err);
+    }
+    if (st) return fail(&err);
+    kire_motion em;
+    kire_emphasis_report rep;
+    if ((st = kire_emphasize(&m, &e, &em, &rep, &err))) {
+        kire_motion_free(&m);
+        return fail(&err);
+    }
+    kire_emphasis_metrics met;
+    memset(&met, 0, sizeof met);
+    if (em.n_frames == rep.base.n_frames) st = kire_emphasis_measure(&rep, &em, &met, &err);
+    if (!st && out) {
+        kire_bvh_write_opts wo = {unit, force};
+        st = kire_bvh_write(out, &em, &wo, &err);
+    }
+    if (!st && stats) st = kire_emphasis_write_stats(stats, force, in, &e, &rep, &met, &err);
+    if (!st && plot) {
+        /* With a video: thumbnails of the frames where the right hand's blocks start and end. */
+        kire_plot_thumb thumbs[10];
+        kire_image imgs[10];
+        int nt = 0;
+        memset(imgs, 0, sizeof imgs);
+        const kire_limb_report *rh = &rep.limb[KIRE_LIMB_RIGHT_HAND];
+        if (from_video && rh->found) {
+            kire_video *v;
+            if (kire_video_open(in, &v, &err) == KIRE_OK) {
+                int want[10], nw = 0;
+                for (int k = 0; k < rh->blocks.n_blocks && nw < 10; k++) {
+                    int f = rh->blocks.cp_frame[rh->blocks.block_first[k]];
+                    if (nw == 0 || want[nw - 1] != f) want[nw++] = f;
+                }
+                for (int i = 0; nt < nw; i++) {
+                    const kire_image *fr;
+                    double t;
+                    int got;
+                    if (kire_video_next(v, &fr, &t, &got, &err) || !got) break;
+                    int k = (int)lround((t - fi.start_time) / m.frame_time);
+                    if (k < want[nt]) continue;
+                    if (kire_image_alloc(&imgs[nt], fr->width, fr->height, &err)) break;
+                    for (int r = 0; r < fr->height; r++)
+                        memcpy(imgs[nt].data + (size_t)r * imgs[nt].stride, fr->data + (size_t)r * fr->stride, (size_t)fr->width * 3);
+                    thumbs[nt].frame = want[nt];
+                    thumbs[nt].image = &imgs[nt];
+                    nt++;
+                }
+                kire_video_close(v);
+            }
+        }
+        char title[512];
+        snprintf(title, sizeof title, "Kire motion blocks: %.200s  (strength %.2g)", in, e.strength);
+        st = kire_plot_blocks(plot, force, title, &rep, &em, thumbs, nt, &err);
+        for (int i = 0; i < 10; i++) kire_image_free(&imgs[i]);
+    }
+    if (!st && !quiet) {
+        for (int l = 0; l < KIRE_LIMB_COUNT; l++) {
+            const kire_limb_metrics *lm = &met.limb[l];
+            if (!rep.limb[l].found) {
+                fprintf(stderr, "kire: %s: not found (name it with --limbs)\n", kire_limb_names[l]);
+                continue;
+            }
+            fprintf(stderr, "kire: %-10s %3d blocks (%d moving), time to peak speed %.2f -> %.2f, path kept within %.2f mm\n",
+                    kire_limb_names[l], lm->n_blocks, lm->n_motion_blocks, lm->median_peak_in, lm->median_peak_out,
+                    lm->max_path_dev_mm);
+        }
+        if (out) fprintf(stderr, "kire: %d frames -> %s\n", em.n_frames, out);
+    }
+    kire_emphasis_metrics_free(&met);
+    kire_emphasis_report_free(&rep);
+    kire_motion_free(&em);
+    kire_motion_free(&m);
+    return st ? fail(&err) : 0;
+}
+
 static int cmd_render_demo(int argc, char **argv)
 {
     kire_demo_clip_opts o;
@@ -338,5 +561,7 @@ int main(int argc, char **argv)
     if (!strcmp(argv[1], "landmarks")) return cmd_landmarks(argc, argv);
     if (!strcmp(argv[1], "convert")) return cmd_convert(argc, argv);
     if (!strcmp(argv[1], "render-demo")) return cmd_render_demo(argc, argv);
+    if (!strcmp(argv[1], "emphasize")) return cmd_emphasize_or_blocks(argc, argv, 0);
+    if (!strcmp(argv[1], "blocks")) return cmd_emphasize_or_blocks(argc, argv, 1);
     return usage_error("unknown command '%s'", argv[1]);
 }

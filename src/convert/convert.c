@@ -17,6 +17,7 @@ void kire_convert_opts_default(kire_convert_opts *o)
     memset(o, 0, sizeof *o);
     kire_track_opts_default(&o->track);
     kire_fit_opts_default(&o->fit);
+    kire_emphasis_opts_default(&o->emphasis);
     o->bvh_unit = 0.01;
 }
 
@@ -131,6 +132,22 @@ done:
     return st;
 }
 
+kire_status kire_motion_from_video(const char *input, const kire_track_opts *track, const kire_fit_opts *fit,
+                                   kire_motion *out, kire_fit_info *info, kire_track_summary *sum, kire_error *err)
+{
+    kire_landmarks lm;
+    memset(&lm, 0, sizeof lm);
+    kire_track_summary s;
+    kire_status st = kire_track_video(input, track, &lm, &s, err);
+    if (!st) {
+        st = kire_fit_motion(&lm, fit, out, info, err);
+        if (st == KIRE_ERR_NO_PERSON) kire_error_prefix(err, "%s", input);
+    }
+    kire_landmarks_free(&lm);
+    if (sum) *sum = s;
+    return st;
+}
+
 kire_status kire_convert(const char *input, const char *bvh_out, const kire_convert_opts *opts,
                          kire_convert_summary *sum, kire_error *err)
 {
@@ -169,6 +186,12 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
             m.local_pos[(size_t)k * m.skel.n_joints * 3] = 0;
             m.local_pos[(size_t)k * m.skel.n_joints * 3 + 2] = 0;
         }
+    if (o.emphasize) {
+        kire_motion em;
+        if ((st = kire_emphasize(&m, &o.emphasis, &em, NULL, err))) goto fail;
+        kire_motion_free(&m);
+        m = em;
+    }
     if ((st = kire_atomic_open(&bvh, bvh_out, o.overwrite, err))) goto fail;
     if ((st = kire_bvh_write_stream(bvh.f, &m, o.bvh_unit > 0 ? o.bvh_unit : 0.01, err))) goto fail;
     /* Everything succeeded: commit the outputs. */

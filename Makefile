@@ -24,6 +24,8 @@ test: build
 bench: build
 	@$(BUILD)/kire_bench
 	@echo
+	@$(BUILD)/kire_bench_emphasis
+	@echo
 	@bench/bench_convert.sh $(BUILD)
 
 asan: setup

@@ -38,6 +38,29 @@ expect_fail "model folder missing" 3 "$T/a.json" landmarks "$T/nobody.mp4" -o "$
 "$KIRE" landmarks "$T/nobody.mp4" -o "$T/nobody.json" -q; check "no person" 0 $?
 grep -q '"present": false' "$T/nobody.json" && ! grep -q '"present": true' "$T/nobody.json" || { echo "FAIL: nobody.json"; failn=$((failn+1)); }
 
+# Emphasis on a BVH the test makes itself (the demo's true motion).
+"$KIRE" render-demo -o "$T/demo.mp4" --seconds 2 --truth-bvh "$T/demo.bvh"; check "render-demo" 0 $?
+"$KIRE" emphasize "$T/demo.bvh" -o "$T/demo_e.bvh" --strength 1 --stats "$T/stats.json" --plot "$T/plot.png" -q
+check "emphasize" 0 $?
+[[ -s "$T/demo_e.bvh" && -s "$T/stats.json" ]] || { echo "FAIL: emphasize outputs"; failn=$((failn+1)); }
+[[ "$(head -c 8 "$T/plot.png" | od -An -tx1 | tr -d ' ')" == "89504e470d0a1a0a" ]] || { echo "FAIL: plot is not a PNG"; failn=$((failn+1)); }
+grep -q '"left_hand"' "$T/stats.json" || { echo "FAIL: stats without limbs"; failn=$((failn+1)); }
+"$KIRE" emphasize "$T/demo.bvh" -o "$T/demo_s.bvh" --preset snappy -q; check "preset" 0 $?
+expect_fail "strength out of range" 2 "$T/x.bvh" emphasize "$T/demo.bvh" -o "$T/x.bvh" --strength 9
+expect_fail "unknown preset" 2 "$T/x.bvh" emphasize "$T/demo.bvh" -o "$T/x.bvh" --preset wobbly
+expect_fail "emphasize a video" 2 "$T/x.bvh" emphasize "$T/demo.mp4" -o "$T/x.bvh"
+expect_fail "blocks without outputs" 2 "$T/x.bvh" blocks "$T/demo.bvh"
+printf 'HIERARCHY\nROOT Hips\n{\n OFFSET 0 0\n}\n' > "$T/broken.bvh"
+msg=$("$KIRE" emphasize "$T/broken.bvh" -o "$T/x.bvh" 2>&1); rc=$?
+check "malformed BVH" 4 $rc
+[[ "$msg" == *"broken.bvh:5:"* ]] || { echo "FAIL: malformed BVH message lacks file:line: $msg"; failn=$((failn+1)); }
+expect_fail "bad limb override" 2 "$T/x.bvh" emphasize "$T/demo.bvh" -o "$T/x.bvh" --limbs "left_hand=Nope,B,C"
+# convert with emphasis on the rendered clip
+"$KIRE" convert "$T/demo.mp4" -o "$T/demo_c.bvh" --emphasis 1 --overlay "$T/ov.mp4" -q; check "convert --emphasis" 0 $?
+[[ -s "$T/demo_c.bvh" && -s "$T/ov.mp4" ]] || { echo "FAIL: convert outputs"; failn=$((failn+1)); }
+# a video with nobody: convert refuses, no output
+expect_fail "convert without a person" 6 "$T/nb.bvh" convert "$T/nobody.mp4" -o "$T/nb.bvh"
+
 clip="$SHARED/videos/synthetic_pose_1.mp4"
 if [[ -f "$clip" ]]; then
   out="$T/出力 with space.json"

@@ -35,76 +35,80 @@ static float iou(const pose_detection *a, const pose_detection *b)
     return uni > 0 ? inter / uni : 0.0f;
 }
 
-int pose_decode_detection(const float *boxes, const float *scores, const float anchors[POSE_ANCHORS][2],
-                          float min_score, float nms_iou, pose_detection *out)
+/* Full weighted non-max suppression: clusters in order of their top score. */
+int pose_decode_detections(const float *boxes, const float *scores, const float anchors[POSE_ANCHORS][2],
+                           float min_score, float nms_iou, pose_detection *out, int max_out)
 {
-    /* Find the top-scoring candidate, then average its IoU cluster. */
-    int best = -1;
-    float best_score = -1.0f;
     static const float S = (float)POSE_DET_SIZE;
-    float *score = malloc(POSE_ANCHORS * sizeof *score);
-    if (!score) return 0;
+    pose_detection *cand = malloc(POSE_ANCHORS * sizeof *cand);
+    unsigned char *used = calloc(POSE_ANCHORS, 1);
+    if (!cand || !used) {
+        free(cand);
+        free(used);
+        return 0;
+    }
+    int n = 0;
     for (int i = 0; i < POSE_ANCHORS; i++) {
         float logit = scores[i];
         logit = logit < -100.0f ? -100.0f : (logit > 100.0f ? 100.0f : logit);
-        score[i] = 1.0f / (1.0f + expf(-logit));
+        float sc = 1.0f / (1.0f + expf(-logit));
         const float *r = boxes + (size_t)i * 12;
         float w = r[2] / S, h = r[3] / S;
-        if (score[i] < min_score || !(w >= 0) || !(h >= 0)) {
-            score[i] = -1.0f;
-            continue;
+        if (sc < min_score || !(w >= 0) || !(h >= 0)) continue;
+        pose_detection *c = &cand[n++];
+        float xc = r[0] / S + anchors[i][0], yc = r[1] / S + anchors[i][1];
+        c->w = w;
+        c->h = h;
+        c->xmin = xc - w / 2;
+        c->ymin = yc - h / 2;
+        for (int k = 0; k < 4; k++) {
+            c->kp[k][0] = r[4 + 2 * k] / S + anchors[i][0];
+            c->kp[k][1] = r[5 + 2 * k] / S + anchors[i][1];
         }
-        if (score[i] > best_score) {
-            best_score = score[i];
-            best = i;
-        }
+        c->score = sc;
     }
-    if (best < 0) {
-        free(score);
-        return 0;
-    }
-    pose_detection cand, top;
-    double sum_w = 0, acc[4 + 8] = {0};
-    for (int pass = 0; pass < 2; pass++) {
-        for (int i = (pass == 0 ? best : 0); i < POSE_ANCHORS; i++) {
-            if (score[i] < 0) continue;
-            if (pass == 1 && i == best) continue;
-            const float *r = boxes + (size_t)i * 12;
-            float xc = r[0] / S + anchors[i][0], yc = r[1] / S + anchors[i][1];
-            cand.w = r[2] / S;
-            cand.h = r[3] / S;
-            cand.xmin = xc - cand.w / 2;
-            cand.ymin = yc - cand.h / 2;
-            for (int k = 0; k < 4; k++) {
-                cand.kp[k][0] = r[4 + 2 * k] / S + anchors[i][0];
-                cand.kp[k][1] = r[5 + 2 * k] / S + anchors[i][1];
-            }
-            cand.score = score[i];
-            if (pass == 0) top = cand;
-            if (iou(&cand, &top) <= nms_iou) continue;
-            double wgt = cand.score;
+    int n_out = 0;
+    while (n_out < max_out) {
+        int top = -1;
+        for (int i = 0; i < n; i++)
+            if (!used[i] && (top < 0 || cand[i].score > cand[top].score)) top = i;
+        if (top < 0) break;
+        double sum_w = 0, acc[12] = {0};
+        const pose_detection T = cand[top];
+        for (int i = 0; i < n; i++) {
+            if (used[i] || (i != top && iou(&cand[i], &T) <= nms_iou)) continue;
+            used[i] = 1;
+            const pose_detection *c = &cand[i];
+            double wgt = c->score;
             sum_w += wgt;
-            acc[0] += wgt * cand.xmin;
-            acc[1] += wgt * cand.ymin;
-            acc[2] += wgt * (cand.xmin + cand.w);
-            acc[3] += wgt * (cand.ymin + cand.h);
+            acc[0] += wgt * c->xmin;
+            acc[1] += wgt * c->ymin;
+            acc[2] += wgt * (c->xmin + c->w);
+            acc[3] += wgt * (c->ymin + c->h);
             for (int k = 0; k < 4; k++) {
-                acc[4 + 2 * k] += wgt * cand.kp[k][0];
-                acc[5 + 2 * k] += wgt * cand.kp[k][1];
+                acc[4 + 2 * k] += wgt * c->kp[k][0];
+                acc[5 + 2 * k] += wgt * c->kp[k][1];
             }
-            if (pass == 0) break;
         }
+        pose_detection *o = &out[n_out++];
+        *o = T;
+        o->xmin = (float)(acc[0] / sum_w);
+        o->ymin = (float)(acc[1] / sum_w);
+        o->w = (float)(acc[2] / sum_w) - o->xmin;
+        o->h = (float)(acc[3] / sum_w) - o->ymin;
+        for (int k = 0; k < 4; k++) {
+            o->kp[k][0] = (float)(acc[4 + 2 * k] / sum_w);
+            o->kp[k][1] = (float)(acc[5 + 2 * k] / sum_w);
+        }
+        o->score = T.score;
     }
-    free(score);
-    *out = top;
-    out->xmin = (float)(acc[0] / sum_w);
-    out->ymin = (float)(acc[1] / sum_w);
-    out->w = (float)(acc[2] / sum_w) - out->xmin;
-    out->h = (float)(acc[3] / sum_w) - out->ymin;
-    for (int k = 0; k < 4; k++) {
-        out->kp[k][0] = (float)(acc[4 + 2 * k] / sum_w);
-        out->kp[k][1] = (float)(acc[5 + 2 * k] / sum_w);
-    }
-    out->score = top.score;
-    return 1;
+    free(cand);
+    free(used);
+    return n_out;
+}
+
+int pose_decode_detection(const float *boxes, const float *scores, const float anchors[POSE_ANCHORS][2],
+                          float min_score, float nms_iou, pose_detection *out)
+{
+    return pose_decode_detections(boxes, scores, anchors, min_score, nms_iou, out, 1);
 }

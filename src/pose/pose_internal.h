@@ -17,6 +17,10 @@ typedef struct pose_detection {
     float score;
 } pose_detection;
 
+/* All clusters of weighted NMS, best first; returns how many (<= max_out). */
+int pose_decode_detections(const float *boxes, const float *scores, const float anchors[POSE_ANCHORS][2],
+                           float min_score, float nms_iou, pose_detection *out, int max_out);
+
 /* Anchors (x, y centres; sizes are 1) in detector input coordinates [0,1]. */
 void pose_anchors(float anchors[POSE_ANCHORS][2]);
 

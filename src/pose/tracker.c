@@ -27,6 +27,9 @@ struct kire_pose {
     /* tracking state */
     int have_prev_roi;
     kire_rect prev_roi;
+    int have_last_seen;           /* where the person was when last tracked */
+    kire_rect last_seen;
+    double last_seen_t;
     pose_one_euro f_img[KIRE_POSE_N * 3];
     pose_one_euro f_aux[2 * 3];
     pose_one_euro f_world[KIRE_POSE_N * 3];
@@ -35,6 +38,7 @@ struct kire_pose {
     float *mask, *prev_mask;
     int mask_w, mask_h, have_prev_mask;
     double t_det_ms, t_lm_ms;
+    double now;                   /* time of the frame being processed */
 };
 
 void kire_pose_opts_default(kire_pose_opts *o)
@@ -86,6 +90,7 @@ void kire_pose_free(kire_pose *p)
 void kire_pose_reset(kire_pose *p)
 {
     p->have_prev_roi = 0;
+    p->have_last_seen = 0;
     p->have_prev_mask = 0;
     for (int i = 0; i < KIRE_POSE_N * 3; i++) {
         pose_one_euro_init(&p->f_img[i], 0.05, 80.0, 1.0);
@@ -184,10 +189,27 @@ static kire_status detect(kire_pose *p, const kire_image *img, int *found, kire_
     kire_status st = kire_nn_run(p->det, err);
     p->t_det_ms = now_ms() - t0;
     if (st) return st;
-    pose_detection d;
-    *found = pose_decode_detection(kire_nn_output(p->det, 0), kire_nn_output(p->det, 1), p->anchors,
-                                   p->opts.min_detection_confidence, 0.3f, &d);
+    /* MediaPipe takes the best cluster. Kire does too, except shortly after losing
+     * someone: then the detection nearest where they were, so that with several
+     * people in view the same one is followed. */
+    pose_detection all[8], d;
+    int n = pose_decode_detections(kire_nn_output(p->det, 0), kire_nn_output(p->det, 1), p->anchors,
+                                   p->opts.min_detection_confidence, 0.3f, all, 8);
+    *found = n > 0;
     if (!*found) return KIRE_OK;
+    d = all[0];
+    if (p->have_last_seen && p->now - p->last_seen_t <= 1.0 && n > 1 && !p->opts.static_image_mode) {
+        double best = 0.6 * p->last_seen.w;
+        for (int i = 0; i < n; i++) {
+            float hx = (all[i].kp[0][0] - pad[0]) / (1.0f - pad[0] - pad[2]) * W;
+            float hy = (all[i].kp[0][1] - pad[1]) / (1.0f - pad[1] - pad[3]) * H;
+            double dist = hypot(hx - p->last_seen.cx, hy - p->last_seen.cy);
+            if (dist < best) {
+                best = dist;
+                d = all[i];
+            }
+        }
+    }
     /* Letterbox removal, then keypoint 0 (hip centre) and 1 (scale/rotation) in pixels. */
     float sx = 1.0f - pad[0] - pad[2], sy = 1.0f - pad[1] - pad[3];
     float x0 = (d.kp[0][0] - pad[0]) / sx * W, y0 = (d.kp[0][1] - pad[1]) / sy * H;
@@ -285,6 +307,7 @@ kire_status kire_pose_process(kire_pose *p, const kire_image *img, double t, kir
     const float W = (float)img->width, H = (float)img->height;
     kire_status st;
     kire_rect roi;
+    p->now = t;
     int use_prev = p->have_prev_roi && !p->opts.static_image_mode;
     if (use_prev) {
         roi = p->prev_roi;
@@ -383,6 +406,9 @@ kire_status kire_pose_process(kire_pose *p, const kire_image *img, double t, kir
     }
     p->prev_roi = pose_roi_from_points(aux[0][0], aux[0][1], aux[1][0], aux[1][1], 1.25f);
     p->have_prev_roi = 1;
+    p->have_last_seen = 1;
+    p->last_seen = roi;
+    p->last_seen_t = t;
     if (p->opts.enable_segmentation) {
         segmentation(p, img, &roi, kire_nn_output(p->lm, p->out_seg));
         out->mask = p->mask;

@@ -8,8 +8,7 @@ cd "$(dirname "$0")/.."
 
 APT_PKGS=(cmake make gcc pkg-config ca-certificates
           libavformat-dev libavcodec-dev libswscale-dev libavutil-dev ffmpeg
-          libxnnpack-dev libpthreadpool-dev libcmocka-dev libcairo2-dev time)
-if [[ "${1:-}" == "--tests" ]]; then APT_PKGS+=(valgrind); fi
+          libxnnpack-dev libpthreadpool-dev libcmocka-dev libcairo2-dev time valgrind)
 command -v npm >/dev/null 2>&1 || APT_PKGS+=(nodejs npm)
 
 missing=()

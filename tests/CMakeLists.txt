@@ -23,3 +23,13 @@ kire_test(test_fit)
 kire_test(test_render)
 kire_test(test_emphasis)
 kire_test(test_fuzz_regress)
+add_test(NAME robust COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/robust_test.sh $<TARGET_FILE:kire_cli>)
+
+# The core tests under valgrind's memcheck: no invalid access, no leak.
+find_program(VALGRIND valgrind)
+if(VALGRIND AND NOT KIRE_SANITIZE)
+  foreach(t test_io test_pose test_nn_ops test_bvh test_fuzz_regress)
+    add_test(NAME valgrind_${t} COMMAND ${VALGRIND} -q --leak-check=full --errors-for-leak-kinds=definite,indirect
+             --error-exitcode=9 $<TARGET_FILE:${t}>)
+  endforeach()
+endif()

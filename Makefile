@@ -4,7 +4,7 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: all setup build demo test bench asan clean
+.PHONY: all setup build demo test bench bench-truth asan clean
 
 all: build
 
@@ -27,6 +27,9 @@ bench: build
 	@$(BUILD)/kire_bench_emphasis
 	@echo
 	@bench/bench_convert.sh $(BUILD)
+
+bench-truth: build
+	@bench/bench_truth.sh $(BUILD) bench-truth.json
 
 asan: setup
 	@cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DKIRE_SANITIZE=ON >/dev/null

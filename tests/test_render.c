@@ -45,7 +45,7 @@ static void test_truth_lands_on_figure(void **state)
     assert_int_equal(frames->n, 60);
     /* The room alone, from the same camera: pixels the figure covers differ from it. */
     kire_camera c;
-    kire_demo_camera(640, 480, &c);
+    kire_demo_camera(640, 480, 0, &c);
     kire_raster room;
     assert_int_equal(kire_raster_init(&room, &c, &err), KIRE_OK);
     kire_render_room(&room);

@@ -61,11 +61,12 @@ typedef struct kire_demo_clip_opts {
     int overwrite;
     const char *truth_json;     /* optional: camera + per-frame true joints (m) and their pixels */
     const char *truth_bvh;      /* optional: the true motion as BVH (cm) */
+    double camera_angle_deg;    /* camera turned this far around the figure (0 = front; 35 = to the side) */
 } kire_demo_clip_opts;
 
 void kire_demo_clip_opts_default(kire_demo_clip_opts *o);
 /* The default demo camera for a width x height frame. */
-void kire_demo_camera(int width, int height, kire_camera *cam);
+void kire_demo_camera(int width, int height, double angle_deg, kire_camera *cam);
 /* Renders the demo motion in the room to a video file (and its ground truth). */
 kire_status kire_render_demo_clip(const char *video_path, const kire_demo_clip_opts *o, kire_error *err);
 

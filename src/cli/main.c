@@ -17,6 +17,7 @@
 #include "kire/convert.h"
 #include "kire/landmarks.h"
 #include "kire/render.h"
+#include "kire/score.h"
 #include "kire/video.h"
 
 #define KIRE_VERSION "0.1.0"
@@ -89,6 +90,7 @@ static void print_help(void)
            "  kire emphasize IN.bvh -o OUT.bvh [--strength S] [emphasis options]   kire emphasis on any BVH\n"
            "  kire blocks INPUT [--plot OUT.png] [--stats OUT.json]  motion blocks of a BVH or video\n"
            "  kire landmarks INPUT -o OUT.json [options]   3D body landmarks per frame\n"
+           "  kire score --truth T.json (--bvh B.bvh | --landmarks L.json)  errors against ground truth (JSON)\n"
            "  kire render-demo -o OUT.mp4 [--truth T.json] [--truth-bvh T.bvh] [--seconds S] [--size WxH]\n"
            "                                               render Kire's built-in demo clip\n\n"
            "options:\n"
@@ -513,6 +515,40 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
     return st ? fail(&err) : 0;
 }
 
+static int cmd_score(int argc, char **argv)
+{
+    const char *truth = NULL, *bvh = NULL, *lm = NULL;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        if (i + 1 >= argc) return usage_error("option %s needs a value", a);
+        if (!strcmp(a, "--truth")) truth = argv[++i];
+        else if (!strcmp(a, "--bvh")) bvh = argv[++i];
+        else if (!strcmp(a, "--landmarks")) lm = argv[++i];
+        else return usage_error("score: unexpected argument '%s'", a);
+    }
+    if (!truth || (!bvh && !lm)) return usage_error("%s needs --truth T.json and --bvh B.bvh or --landmarks L.json", argv[1]);
+    kire_error err;
+    kire_track3d gt, pr;
+    if (kire_track3d_from_truth(truth, &gt, &err)) return fail(&err);
+    kire_status st = bvh ? kire_track3d_from_bvh(bvh, &pr, &err) : kire_track3d_from_landmarks(lm, &pr, &err);
+    if (st) {
+        kire_track3d_free(&gt);
+        return fail(&err);
+    }
+    kire_score s;
+    st = kire_score_tracks(&pr, &gt, &s, &err);
+    kire_track3d_free(&gt);
+    kire_track3d_free(&pr);
+    if (st) return fail(&err);
+    /* One JSON object on stdout: the figures, mm (per frame, per frame^2, per frame^3). */
+    printf("{\"frames\": %d, \"mpjpe_mm\": %.2f, \"pa_mpjpe_mm\": %.2f, \"accel_err_mm\": %.3f, \"jitter_mm\": %.3f, "
+           "\"jitter_true_mm\": %.3f, \"foot_slide_mm\": %.3f, \"penetration_mm\": %.2f, \"floating_mm\": %.2f, "
+           "\"bone_std_mm\": %.3f}\n",
+           s.frames, s.mpjpe_mm, s.pa_mpjpe_mm, s.accel_err_mm, s.jitter_mm, s.jitter_true_mm, s.foot_slide_mm,
+           s.penetration_mm, s.floating_mm, s.bone_std_mm);
+    return 0;
+}
+
 static int cmd_render_demo(int argc, char **argv)
 {
     kire_demo_clip_opts o;
@@ -527,6 +563,9 @@ static int cmd_render_demo(int argc, char **argv)
             o.truth_json = argv[++i];
         } else if (!strcmp(a, "--truth-bvh") && val) {
             o.truth_bvh = argv[++i];
+        } else if (!strcmp(a, "--camera-angle") && val) {
+            if (!parse_double(argv[++i], &d) || d < -90 || d > 90) return usage_error("--camera-angle needs -90..90 degrees, not '%s'", argv[i]);
+            o.camera_angle_deg = d;
         } else if (!strcmp(a, "--seconds") && val) {
             if (!parse_double(argv[++i], &d) || d <= 0 || d > 600) return usage_error("--seconds needs 0..600, not '%s'", argv[i]);
             o.seconds = d;
@@ -562,6 +601,7 @@ int main(int argc, char **argv)
     if (!strcmp(argv[1], "convert")) return cmd_convert(argc, argv);
     if (!strcmp(argv[1], "render-demo")) return cmd_render_demo(argc, argv);
     if (!strcmp(argv[1], "emphasize")) return cmd_emphasize_or_blocks(argc, argv, 0);
+    if (!strcmp(argv[1], "score")) return cmd_score(argc, argv);
     if (!strcmp(argv[1], "blocks")) return cmd_emphasize_or_blocks(argc, argv, 1);
     return usage_error("unknown command '%s'", argv[1]);
 }

@@ -515,12 +515,12 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
         static const int feet[2] = {KIRE_J_LFOOT, KIRE_J_RFOOT}, toes[2] = {KIRE_J_LTOE, KIRE_J_RTOE};
         for (int s2 = 0; s2 < 2; s2++) {
             m = fmin(m, wp[((size_t)k * J + feet[s2]) * 3 + 1] - b.ankle_height);
-            m = fmin(m, ep[((size_t)k * J + toes[s2]) * 3 + 1]);
+            (void)toes; /* toes tip down with the shoe: the ankle over its heel defines contact */
         }
         low[k] = m;
     }
     qsort(low, (size_t)nout, sizeof *low, cmpd);
-    double floor_y = low[nout / 10];
+    double floor_y = low[(nout * 3) / 10]; /* most frames stand: a low percentile of the lowest point */
     double x0 = o.root_motion ? out->local_pos[0] : 0, z0 = o.root_motion ? out->local_pos[2] : 0;
     double travel = 0;
     for (int k = 0; k < nout; k++) {

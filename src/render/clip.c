@@ -9,6 +9,7 @@
 #include "kire/render.h"
 #include "kire/video.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -21,9 +22,10 @@ void kire_demo_clip_opts_default(kire_demo_clip_opts *o)
     o->height = 480;
 }
 
-void kire_demo_camera(int width, int height, kire_camera *cam)
+void kire_demo_camera(int width, int height, double angle_deg, kire_camera *cam)
 {
-    const double pos[3] = {0, 1.05, 3.1}, target[3] = {0, 0.92, 0};
+    double a = angle_deg * M_PI / 180;
+    const double pos[3] = {3.1 * sin(a), 1.05, 3.1 * cos(a)}, target[3] = {0, 0.92, 0};
     kire_camera_look_at(cam, width, height, 60.0, pos, target);
 }
 
@@ -88,7 +90,7 @@ kire_status kire_render_demo_clip(const char *video_path, const kire_demo_clip_o
     kire_motion_fk(&m, wp, wr);
     kire_motion_fk_ends(&m, wp, wr, ep);
     kire_camera cam;
-    kire_demo_camera(o.width, o.height, &cam);
+    kire_demo_camera(o.width, o.height, o.camera_angle_deg, &cam);
     if ((st = kire_raster_init(&r, &cam, err))) goto done;
     if ((st = kire_video_writer_open(video_path, o.width, o.height, o.fps, o.overwrite, &w, err))) goto done;
     for (int k = 0; k < m.n_frames; k++) {

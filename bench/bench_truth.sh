@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# bench_truth.sh — Kire against ground truth, baselines side by side.
+# Clips: Kire's demo figure rendered from the front and from 35 degrees to the
+# side (exact joints and camera exported). For each: the raw BlazePose world
+# landmarks (what a plain MediaPipe-to-BVH script gives), Kire's BVH with each
+# model size, Kire without the tracker's smoothing (--static), and with
+# emphasis. Prints a Markdown table and writes bench-truth.json.
+# usage: bench/bench_truth.sh [BUILD] [OUT.json]
+set -euo pipefail
+BUILD="${1:-build}"
+OUT="${2:-bench-truth.json}"
+cd "$(dirname "$0")/.."
+KIRE="$BUILD/kire"
+# Renders are cached: re-rendered only when the renderer's sources change.
+key=$(cat src/render/*.c include/kire/render.h | sha256sum | cut -c1-16)
+CACHE="$BUILD/bench-cache/$key"
+mkdir -p "$CACHE"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+echo "| clip | method | frames | MPJPE mm | PA-MPJPE mm | accel err mm/f² | jitter mm/f³ (truth) | foot slide mm/f | penetration / floating mm | bone std mm |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+echo "[" > "$T/all.json"
+first=1
+row() { # clip method json
+  local j="$3"
+  get() { echo "$j" | sed -n "s/.*\"$1\": \([-0-9.na]*\).*/\1/p"; }
+  printf "| %s | %s | %s | %s | %s | %s | %s (%s) | %s | %s / %s | %s |\n" "$1" "$2" "$(get frames)" "$(get mpjpe_mm)" \
+    "$(get pa_mpjpe_mm)" "$(get accel_err_mm)" "$(get jitter_mm)" "$(get jitter_true_mm)" "$(get foot_slide_mm)" \
+    "$(get penetration_mm)" "$(get floating_mm)" "$(get bone_std_mm)"
+  [[ $first == 1 ]] || echo "," >> "$T/all.json"
+  first=0
+  echo "{\"clip\": \"$1\", \"method\": \"$2\", \"scores\": $j}" >> "$T/all.json"
+}
+for angle in 0 35; do
+  clip="$CACHE/figure_${angle}.mp4"; truth="$CACHE/figure_${angle}.json"
+  if [[ ! -f "$clip" || ! -f "$truth" ]]; then
+    "$KIRE" render-demo -o "$clip" --truth "$truth" --seconds 4 --camera-angle "$angle" --force
+  fi
+  name="figure ${angle}°"
+  "$KIRE" convert "$clip" -o "$T/full.bvh" --landmarks "$T/full.json" --force -q
+  row "$name" "raw world landmarks (full)" "$("$KIRE" score --truth "$truth" --landmarks "$T/full.json")"
+  for m in lite full heavy; do
+    "$KIRE" convert "$clip" -o "$T/$m.bvh" --model $m --force -q
+    row "$name" "Kire BVH ($m)" "$("$KIRE" score --truth "$truth" --bvh "$T/$m.bvh")"
+  done
+  "$KIRE" convert "$clip" -o "$T/static.bvh" --static --landmarks "$T/static.json" --force -q
+  row "$name" "raw landmarks, no smoothing (--static)" "$("$KIRE" score --truth "$truth" --landmarks "$T/static.json")"
+  row "$name" "Kire BVH, no smoothing (--static)" "$("$KIRE" score --truth "$truth" --bvh "$T/static.bvh")"
+  "$KIRE" convert "$clip" -o "$T/emph.bvh" --emphasis 1 --force -q
+  row "$name" "Kire BVH + emphasis 1" "$("$KIRE" score --truth "$truth" --bvh "$T/emph.bvh")"
+done
+echo "]" >> "$T/all.json"
+{ echo "{\"date\": \"$(date -u +%Y-%m-%d)\", \"machine\": \"$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')\", \"rows\": "; cat "$T/all.json"; echo "}"; } > "$OUT.tmp"
+mv "$OUT.tmp" "$OUT"
+echo
+echo "figures written to $OUT"

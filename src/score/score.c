@@ -1,0 +1,363 @@
+/*
+ * score.c — metrics against ground truth: MPJPE, PA-MPJPE, acceleration
+ * error, jitter, foot sliding, floor penetration and floating, bone-length
+ * spread; and readers turning truth files, BVH and landmark files into one
+ * joint track in camera axes.
+ */
+#include "kire/score.h"
+#include "kire/bvh.h"
+#include "kire/json.h"
+#include "kire/landmarks.h"
+#include "kire/pose.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+const char *const kire_score_joint_names[KIRE_SCORE_J] = {
+    "pelvis", "spine", "neck", "head", "left_shoulder", "right_shoulder", "left_elbow", "right_elbow",
+    "left_wrist", "right_wrist", "left_hip", "right_hip", "left_knee", "right_knee", "left_ankle", "right_ankle"};
+/* toes are scored through the ankles' contacts; 16 joints keep the set small and common */
+
+enum { S_PELVIS, S_SPINE, S_NECK, S_HEAD, S_LSH, S_RSH, S_LEL, S_REL, S_LWR, S_RWR, S_LHIP, S_RHIP, S_LKNEE, S_RKNEE, S_LANK, S_RANK };
+static const int bones[][2] = {{S_PELVIS, S_SPINE}, {S_SPINE, S_NECK}, {S_NECK, S_HEAD}, {S_LSH, S_LEL}, {S_RSH, S_REL},
+                               {S_LEL, S_LWR},      {S_REL, S_RWR},   {S_LHIP, S_LKNEE}, {S_RHIP, S_RKNEE},
+                               {S_LKNEE, S_LANK},   {S_RKNEE, S_RANK}};
+
+void kire_track3d_free(kire_track3d *t)
+{
+    if (!t) return;
+    free(t->pos);
+    free(t->valid);
+    memset(t, 0, sizeof *t);
+}
+
+static kire_status track_alloc(kire_track3d *t, int n, double fps, kire_error *err)
+{
+    memset(t, 0, sizeof *t);
+    t->pos = calloc((size_t)(n ? n : 1) * KIRE_SCORE_J * 3, sizeof(float));
+    t->valid = calloc((size_t)(n ? n : 1), 1);
+    if (!t->pos || !t->valid) {
+        kire_track3d_free(t);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    }
+    t->n_frames = n;
+    t->fps = fps;
+    return KIRE_OK;
+}
+
+static const float *P(const kire_track3d *t, int f, int j) { return &t->pos[((size_t)f * KIRE_SCORE_J + j) * 3]; }
+
+/* Umeyama similarity alignment of x onto y (n points); returns the aligned x in xa. */
+static void procrustes(const double (*x)[3], const double (*y)[3], int n, double (*xa)[3])
+{
+    double mx[3] = {0}, my[3] = {0};
+    for (int i = 0; i < n; i++)
+        for (int c = 0; c < 3; c++) {
+            mx[c] += x[i][c] / n;
+            my[c] += y[i][c] / n;
+        }
+    double S[3][3] = {{0}}, vx = 0;
+    for (int i = 0; i < n; i++) {
+        double a[3], b[3];
+        for (int c = 0; c < 3; c++) {
+            a[c] = x[i][c] - mx[c];
+            b[c] = y[i][c] - my[c];
+            vx += a[c] * a[c] / n;
+        }
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++) S[r][c] += b[r] * a[c] / n;
+    }
+    /* Rotation from S by polar decomposition via quaternion (Horn's method). */
+    double N[4][4] = {{S[0][0] + S[1][1] + S[2][2], S[2][1] - S[1][2], S[0][2] - S[2][0], S[1][0] - S[0][1]},
+                      {S[2][1] - S[1][2], S[0][0] - S[1][1] - S[2][2], S[0][1] + S[1][0], S[0][2] + S[2][0]},
+                      {S[0][2] - S[2][0], S[0][1] + S[1][0], -S[0][0] + S[1][1] - S[2][2], S[1][2] + S[2][1]},
+                      {S[1][0] - S[0][1], S[0][2] + S[2][0], S[1][2] + S[2][1], -S[0][0] - S[1][1] + S[2][2]}};
+    /* Largest eigenvector by power iteration on N + shift. */
+    double q[4] = {1, 0, 0, 0}, shift = 0;
+    for (int r = 0; r < 4; r++)
+        for (int c = 0; c < 4; c++) shift += fabs(N[r][c]);
+    for (int it = 0; it < 200; it++) {
+        double nq[4] = {0};
+        for (int r = 0; r < 4; r++) {
+            nq[r] = shift * q[r];
+            for (int c = 0; c < 4; c++) nq[r] += N[r][c] * q[c];
+        }
+        double l = sqrt(nq[0] * nq[0] + nq[1] * nq[1] + nq[2] * nq[2] + nq[3] * nq[3]);
+        if (l < 1e-30) break;
+        for (int r = 0; r < 4; r++) q[r] = nq[r] / l;
+    }
+    double w = q[0], X = q[1], Y = q[2], Z = q[3];
+    double R[3][3] = {{1 - 2 * (Y * Y + Z * Z), 2 * (X * Y - w * Z), 2 * (X * Z + w * Y)},
+                      {2 * (X * Y + w * Z), 1 - 2 * (X * X + Z * Z), 2 * (Y * Z - w * X)},
+                      {2 * (X * Z - w * Y), 2 * (Y * Z + w * X), 1 - 2 * (X * X + Y * Y)}};
+    double tr = 0; /* scale = trace(R^T S) / var(x) */
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) tr += R[r][c] * S[r][c];
+    double s = vx > 1e-30 ? tr / vx : 1;
+    for (int i = 0; i < n; i++)
+        for (int r = 0; r < 3; r++) {
+            double v = 0;
+            for (int c = 0; c < 3; c++) v += R[r][c] * (x[i][c] - mx[c]);
+            xa[i][r] = s * v + my[r];
+        }
+}
+
+kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, kire_score *o, kire_error *err)
+{
+    memset(o, 0, sizeof *o);
+    int F = pr->n_frames < gt->n_frames ? pr->n_frames : gt->n_frames;
+    if (F < 1) return kire_error_set(err, KIRE_ERR_ARG, "nothing to compare");
+    double mp = 0, pa = 0, acc = 0, jit = 0, jitg = 0, slide = 0, pen = 0, flo = 0;
+    long n = 0, na = 0, nj = 0, ns = 0;
+    for (int f = 0; f < F; f++) {
+        if (!pr->valid[f] || !gt->valid[f]) continue;
+        double x[KIRE_SCORE_J][3], y[KIRE_SCORE_J][3], xa[KIRE_SCORE_J][3];
+        for (int j = 0; j < KIRE_SCORE_J; j++)
+            for (int c = 0; c < 3; c++) {
+                x[j][c] = P(pr, f, j)[c] - P(pr, f, S_PELVIS)[c];
+                y[j][c] = P(gt, f, j)[c] - P(gt, f, S_PELVIS)[c];
+            }
+        procrustes((const double(*)[3])x, (const double(*)[3])y, KIRE_SCORE_J, xa);
+        for (int j = 0; j < KIRE_SCORE_J; j++) {
+            mp += sqrt(pow(x[j][0] - y[j][0], 2) + pow(x[j][1] - y[j][1], 2) + pow(x[j][2] - y[j][2], 2));
+            pa += sqrt(pow(xa[j][0] - y[j][0], 2) + pow(xa[j][1] - y[j][1], 2) + pow(xa[j][2] - y[j][2], 2));
+        }
+        n++;
+        /* Accelerations and jerks of root-aligned joints (needs valid neighbours). */
+        if (f >= 1 && f + 2 < F && pr->valid[f - 1] && pr->valid[f + 1] && pr->valid[f + 2] && gt->valid[f - 1] &&
+            gt->valid[f + 1] && gt->valid[f + 2]) {
+            for (int j = 0; j < KIRE_SCORE_J; j++) {
+                double ap[3], ag[3], jp[3], jg[3];
+                for (int c = 0; c < 3; c++) {
+                    double p0 = P(pr, f - 1, j)[c] - P(pr, f - 1, 0)[c], p1 = P(pr, f, j)[c] - P(pr, f, 0)[c];
+                    double p2 = P(pr, f + 1, j)[c] - P(pr, f + 1, 0)[c], p3 = P(pr, f + 2, j)[c] - P(pr, f + 2, 0)[c];
+                    double g0 = P(gt, f - 1, j)[c] - P(gt, f - 1, 0)[c], g1 = P(gt, f, j)[c] - P(gt, f, 0)[c];
+                    double g2 = P(gt, f + 1, j)[c] - P(gt, f + 1, 0)[c], g3 = P(gt, f + 2, j)[c] - P(gt, f + 2, 0)[c];
+                    ap[c] = p0 - 2 * p1 + p2;
+                    ag[c] = g0 - 2 * g1 + g2;
+                    jp[c] = -p0 + 3 * p1 - 3 * p2 + p3;
+                    jg[c] = -g0 + 3 * g1 - 3 * g2 + g3;
+                }
+                acc += sqrt(pow(ap[0] - ag[0], 2) + pow(ap[1] - ag[1], 2) + pow(ap[2] - ag[2], 2));
+                jit += sqrt(jp[0] * jp[0] + jp[1] * jp[1] + jp[2] * jp[2]);
+                jitg += sqrt(jg[0] * jg[0] + jg[1] * jg[1] + jg[2] * jg[2]);
+                na++;
+            }
+            nj++;
+        }
+        /* Foot contacts from the truth: ankle within 5 cm of its floor-level height and slow. */
+        if (gt->has_floor && f >= 1 && pr->valid[f - 1] && gt->valid[f - 1]) {
+            for (int side = 0; side < 2; side++) {
+                int a = side ? S_RANK : S_LANK;
+                const double *u = gt->up;
+                double hg = P(gt, f, a)[0] * u[0] + P(gt, f, a)[1] * u[1] + P(gt, f, a)[2] * u[2] - gt->floor_h;
+                double dg[3], dp[3];
+                for (int c = 0; c < 3; c++) {
+                    dg[c] = P(gt, f, a)[c] - P(gt, f - 1, a)[c];
+                    dp[c] = P(pr, f, a)[c] - P(pr, f - 1, a)[c];
+                }
+                double vg_up = dg[0] * u[0] + dg[1] * u[1] + dg[2] * u[2];
+                double hg_speed = sqrt(fmax(0, dg[0] * dg[0] + dg[1] * dg[1] + dg[2] * dg[2] - vg_up * vg_up));
+                if (hg > 0.12 || hg_speed > 0.01 * 30 / gt->fps) continue;
+                const double *up = pr->has_floor ? pr->up : gt->up;
+                double vp_up = dp[0] * up[0] + dp[1] * up[1] + dp[2] * up[2];
+                slide += sqrt(fmax(0, dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2] - vp_up * vp_up));
+                if (pr->has_floor) {
+                    double hp = P(pr, f, a)[0] * up[0] + P(pr, f, a)[1] * up[1] + P(pr, f, a)[2] * up[2] - pr->floor_h;
+                    double d = hp - hg; /* predicted ankle height minus the true one, in contact */
+                    if (d < 0) pen += -d;
+                    else flo += d;
+                }
+                ns++;
+            }
+        }
+    }
+    if (!n) return kire_error_set(err, KIRE_ERR_ARG, "no frame has both a prediction and the truth");
+    o->frames = (int)n;
+    o->mpjpe_mm = 1000 * mp / (n * KIRE_SCORE_J);
+    o->pa_mpjpe_mm = 1000 * pa / (n * KIRE_SCORE_J);
+    o->accel_err_mm = na ? 1000 * acc / na : NAN;
+    o->jitter_mm = na ? 1000 * jit / na : NAN;
+    o->jitter_true_mm = na ? 1000 * jitg / na : NAN;
+    o->foot_slide_mm = ns ? 1000 * slide / ns : NAN;
+    o->penetration_mm = ns && pr->has_floor ? 1000 * pen / ns : NAN;
+    o->floating_mm = ns && pr->has_floor ? 1000 * flo / ns : NAN;
+    double bs = 0;
+    int nb = (int)(sizeof bones / sizeof bones[0]);
+    for (int b = 0; b < nb; b++) {
+        double s1 = 0, s2 = 0;
+        int m = 0;
+        for (int pass = 0; pass < 2; pass++)
+            for (int f = 0; f < pr->n_frames; f++) {
+                if (!pr->valid[f]) continue;
+                const float *a = P(pr, f, bones[b][0]), *c = P(pr, f, bones[b][1]);
+                double l = sqrt(pow(a[0] - c[0], 2) + pow(a[1] - c[1], 2) + pow(a[2] - c[2], 2));
+                if (pass == 0) {
+                    s1 += l;
+                    m++;
+                } else {
+                    s2 += (l - s1 / m) * (l - s1 / m); /* two passes: no cancellation */
+                }
+            }
+        if (m) bs += sqrt(s2 / m);
+    }
+    o->bone_std_mm = 1000 * bs / nb;
+    (void)jitg;
+    return KIRE_OK;
+}
+
+/* ---- readers ---- */
+
+static void set_joint(kire_track3d *t, int f, int j, double x, double y, double z)
+{
+    float *p = &t->pos[((size_t)f * KIRE_SCORE_J + j) * 3];
+    p[0] = (float)x;
+    p[1] = (float)y;
+    p[2] = (float)z;
+}
+
+static void finish_spine(kire_track3d *t, int f)
+{
+    for (int c = 0; c < 3; c++)
+        t->pos[((size_t)f * KIRE_SCORE_J + S_SPINE) * 3 + c] =
+            0.5f * (P(t, f, S_PELVIS)[c] + P(t, f, S_NECK)[c]);
+}
+
+/* Names in Kire's skeleton (and Mixamo's) for each scored joint. */
+static const char *const kire_names[KIRE_SCORE_J] = {"Hips", NULL, "Neck", "Head", "LeftArm", "RightArm", "LeftForeArm",
+                                                     "RightForeArm", "LeftHand", "RightHand", "LeftUpLeg", "RightUpLeg",
+                                                     "LeftLeg", "RightLeg", "LeftFoot", "RightFoot"};
+
+static int name_index(const char *nm)
+{
+    const char *c = strrchr(nm, ':');
+    if (c) nm = c + 1;
+    for (int j = 0; j < KIRE_SCORE_J; j++)
+        if (kire_names[j] && !strcasecmp(nm, kire_names[j])) return j;
+    return -1;
+}
+
+kire_status kire_track3d_from_truth(const char *path, kire_track3d *t, kire_error *err)
+{
+    kire_json *j;
+    kire_status st = kire_json_load(path, &j, err);
+    if (st) return st;
+    const kire_json *cam = kire_json_get(j, "camera"), *names = kire_json_get(j, "joint_names"), *fr = kire_json_get(j, "frames");
+    const kire_json *R = kire_json_get(cam, "world_to_camera"), *pos = kire_json_get(cam, "position");
+    if (!cam || !names || !fr || !R || !pos) {
+        kire_json_free(j);
+        return kire_error_set(err, KIRE_ERR_FORMAT, "%s is not a Kire truth file (camera, joint_names, frames)", path);
+    }
+    int map[KIRE_SCORE_J];
+    for (int k = 0; k < KIRE_SCORE_J; k++) map[k] = -1;
+    for (size_t i = 0; i < names->n; i++) {
+        int k = names->child[i].string ? name_index(names->child[i].string) : -1;
+        if (k >= 0 && map[k] < 0) map[k] = (int)i;
+    }
+    double Rm[3][3], cp[3];
+    for (int r = 0; r < 3; r++) {
+        cp[r] = kire_json_num(kire_json_at(pos, (size_t)r), 0);
+        for (int c = 0; c < 3; c++) Rm[r][c] = kire_json_num(kire_json_at(kire_json_at(R, (size_t)r), (size_t)c), 0);
+    }
+    if ((st = track_alloc(t, (int)fr->n, kire_json_num(kire_json_get(j, "fps"), 30), err))) {
+        kire_json_free(j);
+        return st;
+    }
+    for (size_t f = 0; f < fr->n; f++) {
+        const kire_json *jt = kire_json_get(&fr->child[f], "joints");
+        int ok = 1;
+        for (int k = 0; k < KIRE_SCORE_J; k++) {
+            if (k == S_SPINE) continue;
+            const kire_json *p = map[k] >= 0 ? kire_json_at(jt, (size_t)map[k]) : NULL;
+            if (!p) {
+                ok = 0;
+                continue;
+            }
+            double w[3], q[3];
+            for (int c = 0; c < 3; c++) w[c] = kire_json_num(kire_json_at(p, (size_t)c), 0) - cp[c];
+            for (int r = 0; r < 3; r++) q[r] = Rm[r][0] * w[0] + Rm[r][1] * w[1] + Rm[r][2] * w[2];
+            set_joint(t, (int)f, k, q[0], q[1], q[2]);
+        }
+        finish_spine(t, (int)f);
+        t->valid[f] = (unsigned char)ok;
+    }
+    /* The world's up (Y) in camera axes, and the floor (Y = 0) along it. */
+    t->has_floor = 1;
+    for (int r = 0; r < 3; r++) t->up[r] = Rm[r][1];
+    t->floor_h = -(t->up[0] * (Rm[0][0] * cp[0] + Rm[0][1] * cp[1] + Rm[0][2] * cp[2]) +
+                   t->up[1] * (Rm[1][0] * cp[0] + Rm[1][1] * cp[1] + Rm[1][2] * cp[2]) +
+                   t->up[2] * (Rm[2][0] * cp[0] + Rm[2][1] * cp[1] + Rm[2][2] * cp[2]));
+    kire_json_free(j);
+    return KIRE_OK;
+}
+
+kire_status kire_track3d_from_bvh(const char *path, kire_track3d *t, kire_error *err)
+{
+    kire_motion m;
+    kire_status st = kire_bvh_read(path, NULL, &m, err);
+    if (st) return st;
+    int map[KIRE_SCORE_J];
+    for (int k = 0; k < KIRE_SCORE_J; k++) map[k] = -1;
+    for (int jj = 0; jj < m.skel.n_joints; jj++) {
+        int k = name_index(m.skel.name[jj]);
+        if (k >= 0 && map[k] < 0) map[k] = jj;
+    }
+    for (int k = 0; k < KIRE_SCORE_J; k++)
+        if (k != S_SPINE && map[k] < 0) {
+            kire_motion_free(&m);
+            return kire_error_set(err, KIRE_ERR_UNSUPPORTED, "%s: no joint for %s (Kire or Mixamo names needed)", path,
+                                  kire_score_joint_names[k]);
+        }
+    const int J = m.skel.n_joints;
+    float *wp = malloc((size_t)m.n_frames * J * 3 * sizeof(float));
+    if (!wp || (st = track_alloc(t, m.n_frames, 1 / m.frame_time, err))) {
+        free(wp);
+        kire_motion_free(&m);
+        return st ? st : kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    }
+    kire_motion_fk(&m, wp, NULL);
+    for (int f = 0; f < m.n_frames; f++) {
+        for (int k = 0; k < KIRE_SCORE_J; k++) {
+            if (k == S_SPINE) continue;
+            const float *p = &wp[((size_t)f * J + map[k]) * 3];
+            set_joint(t, f, k, p[0], -p[1], -p[2]); /* Kire's world: X right, Y up, Z toward the camera */
+        }
+        finish_spine(t, f);
+        t->valid[f] = 1;
+    }
+    t->has_floor = 1;
+    t->up[0] = 0;
+    t->up[1] = -1;
+    t->up[2] = 0;
+    t->floor_h = 0;
+    free(wp);
+    kire_motion_free(&m);
+    return KIRE_OK;
+}
+
+kire_status kire_track3d_from_landmarks(const char *path, kire_track3d *t, kire_error *err)
+{
+    kire_landmarks lm;
+    kire_status st = kire_landmarks_read_json(path, &lm, err);
+    if (st) return st;
+    if ((st = track_alloc(t, lm.n_frames, lm.fps, err))) {
+        kire_landmarks_free(&lm);
+        return st;
+    }
+    static const int bp[KIRE_SCORE_J][2] = {{23, 24}, {-1, -1}, {11, 12}, {7, 8}, {11, 11}, {12, 12}, {13, 13}, {14, 14},
+                                            {15, 15}, {16, 16}, {23, 23}, {24, 24}, {25, 25}, {26, 26}, {27, 27}, {28, 28}};
+    for (int f = 0; f < lm.n_frames; f++) {
+        t->valid[f] = lm.present[f];
+        for (int k = 0; k < KIRE_SCORE_J; k++) {
+            if (k == S_SPINE) continue;
+            const float *a = &lm.world[((size_t)f * KIRE_POSE_N + bp[k][0]) * 3], *b = &lm.world[((size_t)f * KIRE_POSE_N + bp[k][1]) * 3];
+            set_joint(t, f, k, 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2]));
+        }
+        finish_spine(t, f);
+    }
+    t->has_floor = 0; /* hip-centred: no floor */
+    kire_landmarks_free(&lm);
+    return KIRE_OK;
+}

@@ -1,0 +1,93 @@
+/*
+ * test_score.c — the ground-truth metrics with known answers: identical
+ * tracks score 0; an offset, a rotation and a scale leave the aligned
+ * errors at 0 while MPJPE sees the rotation; alternating noise gives the
+ * expected acceleration error; constant bones have zero spread.
+ */
+#include "test_util.h"
+
+#include "kire/score.h"
+
+static void make(kire_track3d *t, int F)
+{
+    memset(t, 0, sizeof *t);
+    t->n_frames = F;
+    t->fps = 30;
+    t->pos = calloc((size_t)F * KIRE_SCORE_J * 3, sizeof(float));
+    t->valid = malloc((size_t)F);
+    memset(t->valid, 1, (size_t)F);
+    for (int f = 0; f < F; f++)
+        for (int j = 0; j < KIRE_SCORE_J; j++) {
+            float *p = &t->pos[((size_t)f * KIRE_SCORE_J + j) * 3];
+            p[0] = (float)(0.1 * (j % 4) + 0.01 * sin(f * 0.2 + j));
+            p[1] = (float)(0.15 * (j / 4) - 0.5);
+            p[2] = (float)(3.0 + 0.05 * ((j * 7) % 5));
+        }
+}
+
+static void test_identical_and_aligned(void **state)
+{
+    (void)state;
+    kire_track3d a, b;
+    make(&a, 40);
+    make(&b, 40);
+    kire_score s;
+    kire_error err;
+    assert_int_equal(kire_score_tracks(&a, &b, &s, &err), KIRE_OK);
+    assert_near(s.mpjpe_mm, 0, 1e-4);
+    assert_near(s.pa_mpjpe_mm, 0, 1e-3);
+    assert_near(s.accel_err_mm, 0, 1e-4);
+    /* A constant offset: root alignment removes it. */
+    for (size_t i = 0; i < (size_t)40 * KIRE_SCORE_J; i++) b.pos[i * 3] += 0.5f;
+    assert_int_equal(kire_score_tracks(&b, &a, &s, &err), KIRE_OK);
+    assert_near(s.mpjpe_mm, 0, 1e-3);
+    /* Rotation by 30 degrees about the camera axis, and scale 1.2: Procrustes removes both. */
+    double c = cos(M_PI / 6), sn = sin(M_PI / 6);
+    for (size_t i = 0; i < (size_t)40 * KIRE_SCORE_J; i++) {
+        float *p = &b.pos[i * 3];
+        double x = p[0], y = p[1];
+        p[0] = (float)(1.2 * (c * x - sn * y));
+        p[1] = (float)(1.2 * (sn * x + c * y));
+        p[2] = (float)(1.2 * p[2]);
+    }
+    assert_int_equal(kire_score_tracks(&b, &a, &s, &err), KIRE_OK);
+    assert_true(s.mpjpe_mm > 20);
+    assert_near(s.pa_mpjpe_mm, 0, 0.05);
+    kire_track3d_free(&a);
+    kire_track3d_free(&b);
+}
+
+static void test_jitter_and_bones(void **state)
+{
+    (void)state;
+    kire_track3d a, b;
+    make(&a, 60);
+    make(&b, 60);
+    /* +-2 mm alternating on one joint (the left wrist): its acceleration error is 4 x 2 mm,
+     * averaged over the 16 joints. */
+    for (int f = 0; f < 60; f++) b.pos[((size_t)f * KIRE_SCORE_J + 8) * 3] += (float)(f % 2 ? 0.002 : -0.002);
+    kire_score s;
+    kire_error err;
+    assert_int_equal(kire_score_tracks(&b, &a, &s, &err), KIRE_OK);
+    assert_near(s.accel_err_mm, 8.0 / 16, 0.01);
+    assert_true(s.jitter_mm > s.jitter_true_mm);
+    assert_near(s.mpjpe_mm, 2.0 / 16, 0.01);
+    /* Rigid tracks: bone lengths do not vary (make() varies x a little per frame, so use a copy of frame 0). */
+    for (int f = 1; f < 60; f++) memcpy(&a.pos[(size_t)f * KIRE_SCORE_J * 3], a.pos, KIRE_SCORE_J * 3 * sizeof(float));
+    assert_int_equal(kire_score_tracks(&a, &a, &s, &err), KIRE_OK);
+    assert_near(s.bone_std_mm, 0, 1e-6);
+    /* Invalid frames are skipped; nothing valid is an error. */
+    memset(b.valid, 0, 60);
+    assert_int_equal(kire_score_tracks(&b, &a, &s, &err), KIRE_ERR_ARG);
+    kire_track3d_free(&a);
+    kire_track3d_free(&b);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_identical_and_aligned),
+        cmocka_unit_test(test_jitter_and_bones),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

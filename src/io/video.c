@@ -133,8 +133,11 @@ kire_status kire_video_open(const char *path, kire_video **out, kire_error *err)
     }
     in->width = (rot == 90 || rot == 270) ? h : w;
     in->height = (rot == 90 || rot == 270) ? w : h;
-    AVRational fr = s->avg_frame_rate.num > 0 ? s->avg_frame_rate : s->r_frame_rate;
-    in->fps = fr.num > 0 && fr.den > 0 ? av_q2d(fr) : 0;
+    /* The nominal rate: r_frame_rate when it agrees with the average (avg_frame_rate of
+     * a short mp4 is skewed by the last frame's missing duration: 60 frames -> 30.5 fps). */
+    double avg = s->avg_frame_rate.num > 0 && s->avg_frame_rate.den > 0 ? av_q2d(s->avg_frame_rate) : 0;
+    double rfr = s->r_frame_rate.num > 0 && s->r_frame_rate.den > 0 ? av_q2d(s->r_frame_rate) : 0;
+    in->fps = (rfr > 0 && rfr <= 240 && (avg <= 0 || fabs(avg - rfr) < 0.1 * rfr)) ? rfr : avg;
     if (s->duration != AV_NOPTS_VALUE) in->duration = s->duration * av_q2d(s->time_base);
     else if (v->fmt->duration != AV_NOPTS_VALUE) in->duration = v->fmt->duration / (double)AV_TIME_BASE;
     in->frame_estimate = s->nb_frames > 0 ? s->nb_frames : (int64_t)(in->duration * in->fps + 0.5);

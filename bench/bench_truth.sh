@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # bench_truth.sh — Kire against ground truth, baselines side by side.
 # Clips: Kire's demo figure rendered from the front and from 35 degrees to the
-# side (exact joints and camera exported). For each: the raw BlazePose world
+# side, and the rigged glTF characters of ../shared/data/characters (Xbot and
+# Soldier walking) rendered by Blender (scripts/render_character.py) from the
+# same two angles; exact joints and camera exported for every frame. For each: the raw BlazePose world
 # landmarks (what a plain MediaPipe-to-BVH script gives), Kire's BVH with each
 # model size, Kire without the tracker's smoothing (--static), and with
 # emphasis. Prints a Markdown table and writes bench-truth.json.
@@ -10,7 +12,8 @@ set -euo pipefail
 BUILD="${1:-build}"
 OUT="${2:-bench-truth.json}"
 cd "$(dirname "$0")/.."
-KIRE="$BUILD/kire"
+ROOT=$(pwd)
+KIRE="$ROOT/$BUILD/kire"
 # Renders are cached: re-rendered only when the renderer's sources change.
 key=$(cat src/render/*.c include/kire/render.h | sha256sum | cut -c1-16)
 CACHE="$BUILD/bench-cache/$key"
@@ -31,12 +34,40 @@ row() { # clip method json
   first=0
   echo "{\"clip\": \"$1\", \"method\": \"$2\", \"scores\": $j}" >> "$T/all.json"
 }
+clips=()
 for angle in 0 35; do
   clip="$CACHE/figure_${angle}.mp4"; truth="$CACHE/figure_${angle}.json"
   if [[ ! -f "$clip" || ! -f "$truth" ]]; then
     "$KIRE" render-demo -o "$clip" --truth "$truth" --seconds 4 --camera-angle "$angle" --force
   fi
-  name="figure ${angle}°"
+  clips+=("figure ${angle}°|$clip|$truth")
+done
+# Blender renders of the shared characters (installed on demand; cached by script and character).
+if [[ -d ../shared/data/characters ]]; then
+  if ! command -v blender >/dev/null || ! dpkg-query -W -f='${Status}' python3-numpy 2>/dev/null | grep -q "ok installed"; then
+    SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO="sudo"
+    $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends blender python3-numpy >/dev/null
+  fi
+  bkey=$(sha256sum scripts/render_character.py | cut -c1-16)
+  for spec in Xbot:walk Soldier:Walk; do
+    ch=${spec%%:*}; act=${spec#*:}
+    for angle in 0 35; do
+      dir="$ROOT/$BUILD/bench-cache/blender-$bkey/${ch}_${act}_${angle}"
+      if [[ ! -f "$dir/clip.mp4" ]]; then
+        rm -rf "$dir"; mkdir -p "$dir"
+        (cd "$dir" && blender -b --python "$ROOT/scripts/render_character.py" -- \
+           "$ROOT/../shared/data/characters/$ch.glb" "$act" "$dir/frames" 72 "$angle" 640 480 >"$dir/blender.log" 2>&1) ||
+          { echo "blender failed for $ch ($dir/blender.log)" >&2; continue; }
+        ffmpeg -v error -y -framerate 24 -i "$dir/frames/frame_%04d.png" -pix_fmt yuv420p -c:v libx264 -crf 16 "$dir/clip.mp4" </dev/null
+        mv "$dir/frames/truth.json" "$dir/truth.json"
+        rm -rf "$dir/frames"
+      fi
+      clips+=("$ch ${act,,} ${angle}°|$dir/clip.mp4|$dir/truth.json")
+    done
+  done
+fi
+for entry in "${clips[@]}"; do
+  IFS='|' read -r name clip truth <<< "$entry"
   "$KIRE" convert "$clip" -o "$T/full.bvh" --landmarks "$T/full.json" --force -q
   row "$name" "raw world landmarks (full)" "$("$KIRE" score --truth "$truth" --landmarks "$T/full.json")"
   for m in lite full heavy; do

@@ -66,19 +66,24 @@ if [[ -d ../shared/data/characters ]]; then
     done
   done
 fi
+# One method: convert with the given options, score the BVH (or the landmarks).
+method() { # name label kind(bvh|landmarks) convert-options...
+  local name=$1 label=$2 kind=$3; shift 3
+  rm -f "$T/m.bvh" "$T/m.json"
+  if ! "$KIRE" convert "$clip" -o "$T/m.bvh" --landmarks "$T/m.json" --force -q "$@" 2>"$T/err"; then
+    echo "| $name | $label: $(sed 's/^kire: //; s/|/\//g' "$T/err" | cut -c1-100) | | | | | | | | |"
+    return
+  fi
+  if [[ $kind == bvh ]]; then row "$name" "$label" "$("$KIRE" score --truth "$truth" --bvh "$T/m.bvh")"
+  else row "$name" "$label" "$("$KIRE" score --truth "$truth" --landmarks "$T/m.json")"; fi
+}
 for entry in "${clips[@]}"; do
   IFS='|' read -r name clip truth <<< "$entry"
-  "$KIRE" convert "$clip" -o "$T/full.bvh" --landmarks "$T/full.json" --force -q
-  row "$name" "raw world landmarks (full)" "$("$KIRE" score --truth "$truth" --landmarks "$T/full.json")"
-  for m in lite full heavy; do
-    "$KIRE" convert "$clip" -o "$T/$m.bvh" --model $m --force -q
-    row "$name" "Kire BVH ($m)" "$("$KIRE" score --truth "$truth" --bvh "$T/$m.bvh")"
-  done
-  "$KIRE" convert "$clip" -o "$T/static.bvh" --static --landmarks "$T/static.json" --force -q
-  row "$name" "raw landmarks, no smoothing (--static)" "$("$KIRE" score --truth "$truth" --landmarks "$T/static.json")"
-  row "$name" "Kire BVH, no smoothing (--static)" "$("$KIRE" score --truth "$truth" --bvh "$T/static.bvh")"
-  "$KIRE" convert "$clip" -o "$T/emph.bvh" --emphasis 1 --force -q
-  row "$name" "Kire BVH + emphasis 1" "$("$KIRE" score --truth "$truth" --bvh "$T/emph.bvh")"
+  method "$name" "raw world landmarks (full)" landmarks
+  for m in lite full heavy; do method "$name" "Kire BVH ($m)" bvh --model $m; done
+  method "$name" "raw landmarks, no smoothing (--static)" landmarks --static
+  method "$name" "Kire BVH, no smoothing (--static)" bvh --static
+  method "$name" "Kire BVH + emphasis 1" bvh --emphasis 1
 done
 echo "]" >> "$T/all.json"
 { echo "{\"date\": \"$(date -u +%Y-%m-%d)\", \"machine\": \"$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')\", \"rows\": "; cat "$T/all.json"; echo "}"; } > "$OUT.tmp"

@@ -28,5 +28,5 @@ for cmd in convert landmarks; do
   read -r tl ml < <(peak "$KIRE" $cmd "$T/long.mp4" -o "$out" --force -q)
   printf "| %s | %s | %.0f | %.1f | %.0f |\n" "$cmd" "$(basename "$clip")" "$dur" "$ts" "$(awk -v m="$ms" 'BEGIN{print m/1024}')"
   printf "| %s | %s x%d | %.0f | %.1f | %.0f |\n" "$cmd" "$(basename "$clip")" "$((loops + 1))" "$long_dur" "$tl" "$(awk -v m="$ml" 'BEGIN{print m/1024}')"
-  awk -v a="$ms" -v b="$ml" -v c="$cmd" 'BEGIN { printf "%s: peak memory ratio (10 min / 4 s) = %.2f (target < 1.5)\n", c, b / a }' >&2
+  awk -v a="$ms" -v b="$ml" -v c="$cmd" -v m="$MINUTES" 'BEGIN { printf "%s: peak memory ratio (%s min loop / one clip) = %.2f (target < 1.5)\n", c, m, b / a }' >&2
 done

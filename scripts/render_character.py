@@ -41,7 +41,7 @@ for pb in arm.pose.bones:
         bones[short] = pb
 
 
-def frame_at(k):
+def frame_at(k):  # the action, looped, at the scene's rate
     t = f0 + (k * 24.0 / scene.render.fps) % length
     scene.frame_set(int(math.floor(t)), subframe=t - math.floor(t))
 
@@ -49,6 +49,26 @@ def frame_at(k):
 def kire(v):  # Blender (Z up, character faces -Y) -> Kire world (Y up, faces +Z)
     return [v.x, v.z, -v.y]
 
+
+# Characters come in their own units (Soldier is 0.2 m tall): scale the scene to a
+# 1.7 m person when it is far from human size.
+frame_at(0)
+def jpos(n):
+    return arm.matrix_world @ bones[n].head
+tall0 = jpos("Head").z - min(jpos("LeftFoot").z, jpos("RightFoot").z)
+if tall0 < 0.8 or tall0 > 3.0:
+    s = 1.45 / tall0
+    for o in bpy.data.objects:
+        if o.parent is None:
+            o.scale = o.scale * s
+            o.location = o.location * s
+    bpy.context.view_layer.update()
+    frame_at(0)
+# Which way the character faces (its left side, crossed with up).
+left = jpos("LeftArm") - jpos("RightArm")
+fwd = left.cross(Vector((0, 0, 1)))
+fwd.z = 0
+fwd.normalize()
 
 # Camera framing from the joints over the clip.
 pts = []
@@ -68,7 +88,9 @@ cam_data.sensor_fit = "HORIZONTAL"
 cam_data.angle = hfov
 cam = bpy.data.objects.new("cam", cam_data)
 scene.collection.objects.link(cam)
-cam.location = (centre.x + dist * math.sin(a), centre.y - dist * math.cos(a), centre.z)
+view = Vector((fwd.x * math.cos(a) - fwd.y * math.sin(a), fwd.x * math.sin(a) + fwd.y * math.cos(a), 0))
+cam.location = centre + view * dist
+cam.location.z = centre.z
 direction = centre - cam.location
 direction.z = 0  # a level camera
 cam.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
@@ -81,8 +103,9 @@ floor = bpy.context.active_object
 mat = bpy.data.materials.new("floor")
 mat.diffuse_color = (0.45, 0.40, 0.34, 1)
 floor.data.materials.append(mat)
-bpy.ops.mesh.primitive_plane_add(size=40, location=(centre.x - 4 * math.sin(a), centre.y + 4 * math.cos(a), floor_z + 10),
-                                 rotation=(math.radians(90), 0, a))
+back = centre - view * 4
+bpy.ops.mesh.primitive_plane_add(size=40, location=(back.x, back.y, floor_z + 10),
+                                 rotation=(math.radians(90), 0, math.atan2(view.y, view.x) - math.pi / 2))
 wall = bpy.context.active_object
 wmat = bpy.data.materials.new("wall")
 wmat.diffuse_color = (0.78, 0.76, 0.72, 1)
@@ -102,7 +125,7 @@ truth = {"format": "kire-truth", "units": "metres; world Y up; pixels from the t
          "source": os.path.basename(glb) + ":" + action.name,
          "camera": {"width": width, "height": height, "f": f_px, "cx": width / 2, "cy": height / 2,
                     "position": kire(cam.location), "world_to_camera": axes, "axes": "camera x right, y down, z forward"},
-         "fps": scene.render.fps, "joint_names": want, "frames": []}
+         "fps": scene.render.fps, "floor_y": floor_z, "joint_names": want, "frames": []}
 for k in range(n_frames):
     frame_at(k)
     scene.render.filepath = os.path.join(out_dir, "frame_%04d.png" % k)

@@ -283,12 +283,12 @@ kire_status kire_track3d_from_truth(const char *path, kire_track3d *t, kire_erro
         finish_spine(t, (int)f);
         t->valid[f] = (unsigned char)ok;
     }
-    /* The world's up (Y) in camera axes, and the floor (Y = 0) along it. */
+    /* The world's up (Y) in camera axes, and the floor (Y = floor_y, default 0) along it. */
     t->has_floor = 1;
     for (int r = 0; r < 3; r++) t->up[r] = Rm[r][1];
-    t->floor_h = -(t->up[0] * (Rm[0][0] * cp[0] + Rm[0][1] * cp[1] + Rm[0][2] * cp[2]) +
-                   t->up[1] * (Rm[1][0] * cp[0] + Rm[1][1] * cp[1] + Rm[1][2] * cp[2]) +
-                   t->up[2] * (Rm[2][0] * cp[0] + Rm[2][1] * cp[1] + Rm[2][2] * cp[2]));
+    double fl[3] = {-cp[0], kire_json_num(kire_json_get(j, "floor_y"), 0) - cp[1], -cp[2]}, q[3];
+    for (int r = 0; r < 3; r++) q[r] = Rm[r][0] * fl[0] + Rm[r][1] * fl[1] + Rm[r][2] * fl[2];
+    t->floor_h = t->up[0] * q[0] + t->up[1] * q[1] + t->up[2] * q[2];
     kire_json_free(j);
     return KIRE_OK;
 }

@@ -85,6 +85,20 @@ for entry in "${clips[@]}"; do
   method "$name" "Kire BVH, no smoothing (--static)" bvh --static
   method "$name" "Kire BVH + emphasis 1" bvh --emphasis 1
 done
+# Real clips (no ground truth): reprojection of the fitted skeleton on the image
+# landmarks, and each output's own jitter and bone-length spread.
+echo
+echo "| real clip | frames | Kire reprojection px | jitter mm/f³: raw landmarks / Kire BVH | bone std mm: raw / Kire |"
+echo "|---|---|---|---|---|"
+for v in ../shared/data/videos/*.mp4 ../shared/data/videos/*.avi; do
+  [[ -f "$v" ]] || continue
+  msg=$("$KIRE" convert "$v" -o "$T/r.bvh" --landmarks "$T/r.json" --force 2>&1 | tail -1) || continue
+  rp=$(echo "$msg" | sed -n 's/.*reprojection \([0-9.]*\) px.*/\1/p')
+  a=$("$KIRE" score --landmarks "$T/r.json"); b=$("$KIRE" score --bvh "$T/r.bvh")
+  g() { echo "$1" | sed -n "s/.*\"$2\": \([-0-9.na]*\).*/\1/p"; }
+  echo "| $(basename "$v") | $(g "$b" frames) | $rp | $(g "$a" jitter_mm) / $(g "$b" jitter_mm) | $(g "$a" bone_std_mm) / $(g "$b" bone_std_mm) |"
+  echo ",{\"clip\": \"$(basename "$v")\", \"method\": \"real clip\", \"reprojection_px\": $rp, \"landmarks\": $a, \"bvh\": $b}" >> "$T/all.json"
+done
 echo "]" >> "$T/all.json"
 { echo "{\"date\": \"$(date -u +%Y-%m-%d)\", \"machine\": \"$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')\", \"rows\": "; cat "$T/all.json"; echo "}"; } > "$OUT.tmp"
 mv "$OUT.tmp" "$OUT"

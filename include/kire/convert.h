@@ -34,6 +34,8 @@ typedef struct kire_convert_summary {
     kire_fit_info fit;
     int out_frames;
     double fps;
+    double reproj_px;            /* mean distance of the fitted skeleton's projected limb joints from the
+                                    image landmarks (12 joints, frames with a person), pixels */
     double seconds;              /* wall time of the whole call */
 } kire_convert_summary;
 

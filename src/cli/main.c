@@ -356,9 +356,9 @@ static int cmd_convert(int argc, char **argv)
     if (st) return fail(&err);
     if (!o.quiet) {
         fprintf(stderr, "kire: %lld frames, person found in %lld (frames %d-%d), %d BVH frames at %.3g fps, "
-                        "hips travelled %.2f m, %.1f s -> %s\n",
+                        "hips travelled %.2f m, reprojection %.1f px, %.1f s -> %s\n",
                 (long long)sum.track.frames, (long long)sum.track.frames_with_person, sum.fit.first_frame,
-                sum.fit.last_frame, sum.out_frames, sum.fps, sum.fit.root_travel, sum.seconds, o.output);
+                sum.fit.last_frame, sum.out_frames, sum.fps, sum.fit.root_travel, sum.reproj_px, sum.seconds, o.output);
         if (o.conv.overlay_out) fprintf(stderr, "kire: overlay -> %s\n", o.conv.overlay_out);
         if (o.conv.landmarks_out) fprintf(stderr, "kire: landmarks -> %s\n", o.conv.landmarks_out);
     }
@@ -526,17 +526,19 @@ static int cmd_score(int argc, char **argv)
         else if (!strcmp(a, "--landmarks")) lm = argv[++i];
         else return usage_error("score: unexpected argument '%s'", a);
     }
-    if (!truth || (!bvh && !lm)) return usage_error("%s needs --truth T.json and --bvh B.bvh or --landmarks L.json", argv[1]);
+    if (!bvh && !lm) return usage_error("%s needs --bvh B.bvh or --landmarks L.json (and --truth T.json)", argv[1]);
     kire_error err;
     kire_track3d gt, pr;
-    if (kire_track3d_from_truth(truth, &gt, &err)) return fail(&err);
+    memset(&gt, 0, sizeof gt);
+    if (truth && kire_track3d_from_truth(truth, &gt, &err)) return fail(&err);
     kire_status st = bvh ? kire_track3d_from_bvh(bvh, &pr, &err) : kire_track3d_from_landmarks(lm, &pr, &err);
     if (st) {
         kire_track3d_free(&gt);
         return fail(&err);
     }
     kire_score s;
-    st = kire_score_tracks(&pr, &gt, &s, &err);
+    /* Without a truth file: the prediction's own smoothness and bone spread (real clips). */
+    st = kire_score_tracks(&pr, truth ? &gt : &pr, &s, &err);
     kire_track3d_free(&gt);
     kire_track3d_free(&pr);
     if (st) return fail(&err);

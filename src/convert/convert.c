@@ -132,6 +132,38 @@ done:
     return st;
 }
 
+/* How well the fitted skeleton, seen through the fit's camera, lies on the image landmarks. */
+static double reprojection_error(const kire_motion *m, const kire_landmarks *lm, const kire_fit_info *fit)
+{
+    static const int pairs[12][2] = {{11, KIRE_J_LARM},  {12, KIRE_J_RARM},  {13, KIRE_J_LFOREARM}, {14, KIRE_J_RFOREARM},
+                                     {15, KIRE_J_LHAND}, {16, KIRE_J_RHAND}, {23, KIRE_J_LUPLEG},   {24, KIRE_J_RUPLEG},
+                                     {25, KIRE_J_LLEG},  {26, KIRE_J_RLEG},  {27, KIRE_J_LFOOT},    {28, KIRE_J_RFOOT}};
+    const int J = m->skel.n_joints;
+    float *wp = malloc((size_t)m->n_frames * J * 3 * sizeof(float));
+    if (!wp || J != KIRE_J_COUNT) {
+        free(wp);
+        return NAN;
+    }
+    kire_motion_fk(m, wp, NULL);
+    double sum = 0;
+    long n = 0;
+    int f = 0;
+    for (int k = 0; k < m->n_frames; k++) {
+        double t = fit->start_time + k * m->frame_time;
+        while (f + 1 < lm->n_frames && fabs(lm->time[f + 1] - t) <= fabs(lm->time[f] - t)) f++;
+        if (!lm->present[f] || fabs(lm->time[f] - t) > 0.5 * m->frame_time + 1e-6) continue;
+        for (int p = 0; p < 12; p++) {
+            float px[2];
+            kire_fit_project(fit, &wp[((size_t)k * J + pairs[p][1]) * 3], px);
+            const float *l = &lm->image[((size_t)f * KIRE_POSE_N + pairs[p][0]) * 5];
+            sum += hypot(px[0] - l[0], px[1] - l[1]);
+            n++;
+        }
+    }
+    free(wp);
+    return n ? sum / n : NAN;
+}
+
 kire_status kire_motion_from_video(const char *input, const kire_track_opts *track, const kire_fit_opts *fit,
                                    kire_motion *out, kire_fit_info *info, kire_track_summary *sum, kire_error *err)
 {
@@ -180,6 +212,7 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
         if (st == KIRE_ERR_NO_PERSON) kire_error_prefix(err, "%s", input);
         goto fail;
     }
+    s.reproj_px = reprojection_error(&m, &lm, &s.fit);
     if (o.overlay_out && (st = write_overlay(input, o.overlay_out, o.overwrite, &o, &m, &s.fit, &overlay, err))) goto fail;
     if (o.in_place)
         for (int k = 0; k < m.n_frames; k++) {

@@ -92,7 +92,7 @@ echo "| real clip | frames | Kire reprojection px | jitter mm/f³: raw landmarks
 echo "|---|---|---|---|---|"
 for v in ../shared/data/videos/*.mp4 ../shared/data/videos/*.avi; do
   [[ -f "$v" ]] || continue
-  msg=$("$KIRE" convert "$v" -o "$T/r.bvh" --landmarks "$T/r.json" --force 2>&1 | tail -1) || continue
+  msg=$("$KIRE" convert "$v" -o "$T/r.bvh" --landmarks "$T/r.json" --force 2>&1 | grep reprojection) || continue
   rp=$(echo "$msg" | sed -n 's/.*reprojection \([0-9.]*\) px.*/\1/p')
   a=$("$KIRE" score --landmarks "$T/r.json"); b=$("$KIRE" score --bvh "$T/r.bvh")
   g() { echo "$1" | sed -n "s/.*\"$2\": \([-0-9.na]*\).*/\1/p"; }

@@ -8,8 +8,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "kire/clock.h"
 #include "kire/bvh.h"
 #include "kire/emphasis.h"
 
@@ -17,12 +17,6 @@
 #define KIRE_SHARED_DATA "../shared/data"
 #endif
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 static int cmpd(const void *a, const void *b)
 {
@@ -57,12 +51,12 @@ int main(int argc, char **argv)
         double t[7];
         for (int k = 0; k < 7; k++) {
             kire_motion out;
-            double t0 = now();
+            double t0 = kire_clock_seconds();
             if (kire_emphasize(&m, &o, &out, NULL, &err)) {
                 fprintf(stderr, "kire_bench_emphasis: %s\n", err.msg);
                 return 1;
             }
-            t[k] = (now() - t0) * 1e3;
+            t[k] = (kire_clock_seconds() - t0) * 1e3;
             kire_motion_free(&out);
         }
         qsort(t, 7, sizeof t[0], cmpd);

@@ -10,9 +10,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
+#include "kire/clock.h"
 #include "kire/landmarks.h"
 #include "kire/nn.h"
 #include "kire/video.h"
@@ -21,12 +21,6 @@
 #define KIRE_SHARED_DATA "../shared/data"
 #endif
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 static int cmpd(const void *a, const void *b)
 {
@@ -43,10 +37,10 @@ __attribute__((target("avx2,fma"))) static double peak_avx2(long iters)
     v8 acc[12];
     for (int i = 0; i < 12; i++) acc[i] = (v8){0} + (float)i * 1e-3f;
     v8 m = (v8){0} + 0.999999f, a = (v8){0} + 1e-7f;
-    double t0 = now();
+    double t0 = kire_clock_seconds();
     for (long k = 0; k < iters; k++)
         for (int i = 0; i < 12; i++) acc[i] = acc[i] * m + a;
-    double t = now() - t0;
+    double t = kire_clock_seconds() - t0;
     float s = 0;
     for (int i = 0; i < 12; i++) s += acc[i][0];
     if (s == 12345.0f) puts("");
@@ -58,10 +52,10 @@ __attribute__((target("avx512f"))) static double peak_avx512(long iters)
     v16 acc[12];
     for (int i = 0; i < 12; i++) acc[i] = (v16){0} + (float)i * 1e-3f;
     v16 m = (v16){0} + 0.999999f, a = (v16){0} + 1e-7f;
-    double t0 = now();
+    double t0 = kire_clock_seconds();
     for (long k = 0; k < iters; k++)
         for (int i = 0; i < 12; i++) acc[i] = acc[i] * m + a;
-    double t = now() - t0;
+    double t = kire_clock_seconds() - t0;
     float s = 0;
     for (int i = 0; i < 12; i++) s += acc[i][0];
     if (s == 12345.0f) puts("");
@@ -80,9 +74,9 @@ static double time_model(const kire_nn_model *m, kire_nn_backend be, int threads
     kire_nn_run(s, &err); /* warm-up */
     double *t = malloc((size_t)runs * sizeof *t);
     for (int r = 0; r < runs; r++) {
-        double t0 = now();
+        double t0 = kire_clock_seconds();
         kire_nn_run(s, &err);
-        t[r] = (now() - t0) * 1e3;
+        t[r] = (kire_clock_seconds() - t0) * 1e3;
     }
     qsort(t, (size_t)runs, sizeof *t, cmpd);
     double med = t[runs / 2];
@@ -141,7 +135,7 @@ int main(int argc, char **argv)
     }
     const kire_video_info *info = kire_video_get_info(v);
     printf("\nclip: %s (%dx%d %s, %.0f fps)\n\n", clip, info->width, info->height, info->codec, info->fps);
-    double t0 = now();
+    double t0 = kire_clock_seconds();
     int frames = 0;
     for (;;) {
         const kire_image *f;
@@ -150,7 +144,7 @@ int main(int argc, char **argv)
         if (kire_video_next(v, &f, &t, &got, &err) || !got) break;
         frames++;
     }
-    double dec = now() - t0;
+    double dec = kire_clock_seconds() - t0;
     kire_video_close(v);
     printf("| stage | frames | fps | ms/frame |\n|---|---|---|---|\n");
     printf("| decode + RGB conversion | %d | %.1f | %.2f |\n", frames, frames / dec, dec * 1e3 / frames);

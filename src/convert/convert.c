@@ -2,6 +2,7 @@
  * convert.c — `kire convert`: the stages in order (track, fit, write), each
  * output held in a temporary file until every stage has succeeded.
  */
+#include "kire/clock.h"
 #include "kire/convert.h"
 #include "kire/bvh.h"
 #include "kire/io.h"
@@ -10,7 +11,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 void kire_convert_opts_default(kire_convert_opts *o)
 {
@@ -21,12 +21,6 @@ void kire_convert_opts_default(kire_convert_opts *o)
     o->bvh_unit = 0.01;
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 typedef struct frame_sink {
     kire_landmarks_writer writer;
@@ -100,7 +94,7 @@ static kire_status write_overlay(const char *input, const char *path, int overwr
     if ((st = kire_video_writer_open(path, info->width, info->height, fps, overwrite, &w, err))) goto done;
     if (o->track.start > 0 && (st = kire_video_seek(v, o->track.start, err))) goto done;
     kire_image canvas = {0, 0, 0, NULL};
-    double t0 = now_s();
+    double t0 = kire_clock_seconds();
     for (int64_t i = 0;; i++) {
         const kire_image *f;
         double t;
@@ -114,7 +108,7 @@ static kire_status write_overlay(const char *input, const char *path, int overwr
         if (k >= 0 && k < m->n_frames) kire_draw_skeleton(&canvas, m, wp, ep, k, fit);
         if ((st = kire_video_writer_frame(w, &canvas, err))) break;
         if (o->track.progress) {
-            kire_progress p = {"overlay", i + 1, info->frame_estimate, now_s() - t0, t};
+            kire_progress p = {"overlay", i + 1, info->frame_estimate, kire_clock_seconds() - t0, t};
             if (o->track.progress(o->track.progress_user, &p)) {
                 st = kire_error_set(err, KIRE_ERR_INTERRUPTED, "interrupted while writing the overlay; nothing was written");
                 break;
@@ -188,7 +182,7 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     else kire_convert_opts_default(&o);
     kire_convert_summary s;
     memset(&s, 0, sizeof s);
-    double t_start = now_s();
+    double t_start = kire_clock_seconds();
     kire_status st;
     /* Refuse bad outputs before spending time on the video. */
     if ((st = kire_output_check(bvh_out, o.overwrite, err))) return st;
@@ -241,7 +235,7 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     }
     s.out_frames = m.n_frames;
     s.fps = 1.0 / m.frame_time;
-    s.seconds = now_s() - t_start;
+    s.seconds = kire_clock_seconds() - t_start;
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
     if (sum) *sum = s;

@@ -452,7 +452,6 @@ kire_status kire_emphasize(const kire_motion *in, const kire_emphasis_opts *opts
         /* Feet: keep the target within reach of the (unchanged) hip, pulling the warp
          * back toward the identity where it is not, then keep it monotone. */
         if (grounded) {
-            const kire_skeleton *sk = &b->skel;
             for (int f = 0; f < F; f++) {
                 if (lr->warp[f] == (float)f) continue;
                 const float *A = &wp[((size_t)f * J + limbs[l].root) * 3];
@@ -477,7 +476,6 @@ kire_status kire_emphasize(const kire_motion *in, const kire_emphasis_opts *opts
                     else hi = a;
                     if (it == 13) lr->warp[f] = (float)(f + lo * (lr->warp[f] - f));
                 }
-                (void)sk;
             }
             /* Monotone again by lowering (toward the identity, which is reachable). */
             for (int f = F - 2; f >= 0; f--)

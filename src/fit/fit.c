@@ -433,20 +433,17 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
     fi.cy = H_img / 2.0;
     fi.focal_px = (W_img > H_img ? W_img : H_img) / 2.0 / tan(o.fov_deg * M_PI / 360.0);
     double *tt = buf, *rx = buf + n, *ry = buf + 2 * n, *rz = buf + 3 * n, *tmp = buf + 4 * n;
-    int have = 0;
     double last[3] = {0, 0, 3};
     for (int i = 0; i < n; i++) {
         double T[3];
         if (solve_root(lm, fr[i], fi.focal_px, fi.cx, fi.cy, T)) {
             memcpy(last, T, sizeof last);
-            have = 1;
         }
         tt[i] = lm->time[fr[i]];
         rx[i] = last[0];
         ry[i] = last[1];
         rz[i] = last[2];
     }
-    (void)have;
     /* Depth is the noisiest: smooth it most; x and y follow the image closely. */
     gauss_smooth(tt, rz, n, o.root_smooth, tmp);
     gauss_smooth(tt, rx, n, o.root_smooth * 0.25, tmp);
@@ -497,26 +494,20 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
                 for (int c = 0; c < 4; c++) q[c] = -q[c];
         }
     /* World origin: on the floor under the first frame's hips. */
-    float *wp = malloc((size_t)nout * J * 3 * sizeof(float)), *wr = malloc((size_t)nout * J * 4 * sizeof(float));
-    float *ep = malloc((size_t)nout * J * 3 * sizeof(float));
+    float *wp = malloc((size_t)nout * J * 3 * sizeof(float));
     double *low = malloc((size_t)nout * sizeof *low);
-    if (!wp || !wr || !ep || !low) {
+    if (!wp || !low) {
         free(wp);
-        free(wr);
-        free(ep);
         free(low);
         st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
         goto done;
     }
-    kire_motion_fk(out, wp, wr);
-    kire_motion_fk_ends(out, wp, wr, ep);
+    kire_motion_fk(out, wp, NULL);
     for (int k = 0; k < nout; k++) {
         double m = 1e30;
-        static const int feet[2] = {KIRE_J_LFOOT, KIRE_J_RFOOT}, toes[2] = {KIRE_J_LTOE, KIRE_J_RTOE};
-        for (int s2 = 0; s2 < 2; s2++) {
-            m = fmin(m, wp[((size_t)k * J + feet[s2]) * 3 + 1] - b.ankle_height);
-            (void)toes; /* toes tip down with the shoe: the ankle over its heel defines contact */
-        }
+        /* The ankle over its heel defines contact (toes tip down with the shoe). */
+        static const int feet[2] = {KIRE_J_LFOOT, KIRE_J_RFOOT};
+        for (int s2 = 0; s2 < 2; s2++) m = fmin(m, wp[((size_t)k * J + feet[s2]) * 3 + 1] - b.ankle_height);
         low[k] = m;
     }
     qsort(low, (size_t)nout, sizeof *low, cmpd);
@@ -549,8 +540,6 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
     fi.root_travel = travel;
     fi.height = b.neck_head * 1.9 + b.torso + b.thigh + b.shin + b.ankle_height;
     free(wp);
-    free(wr);
-    free(ep);
     free(low);
 done:
     kire_skeleton_free(&sk);

@@ -6,11 +6,12 @@
  */
 #include "pose_internal.h"
 
+#include "kire/clock.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #ifndef KIRE_MODEL_DIR_DEFAULT
 #define KIRE_MODEL_DIR_DEFAULT "models"
@@ -67,12 +68,6 @@ const char *kire_default_model_dir(void)
     return env && *env ? env : KIRE_MODEL_DIR_DEFAULT;
 }
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 void kire_pose_free(kire_pose *p)
 {
@@ -184,10 +179,10 @@ static kire_status detect(kire_pose *p, const kire_image *img, int *found, kire_
     kire_rect whole = {W / 2, H / 2, W, H, 0};
     float pad[4];
     pose_pad_roi(&whole, pad);
-    double t0 = now_ms();
+    double t0 = (kire_clock_seconds() * 1e3);
     pose_crop(img, &whole, POSE_DET_SIZE, KIRE_BORDER_ZERO, 2.0f / 255.0f, -1.0f, p->scratch, kire_nn_input(p->det, 0));
     kire_status st = kire_nn_run(p->det, err);
-    p->t_det_ms = now_ms() - t0;
+    p->t_det_ms = (kire_clock_seconds() * 1e3) - t0;
     if (st) return st;
     /* MediaPipe takes the best cluster. Kire does too, except shortly after losing
      * someone: then the detection nearest where they were, so that with several
@@ -324,10 +319,10 @@ kire_status kire_pose_process(kire_pose *p, const kire_image *img, double t, kir
     kire_rect crop = roi;
     float pad[4];
     pose_pad_roi(&crop, pad);
-    double t0 = now_ms();
+    double t0 = (kire_clock_seconds() * 1e3);
     pose_crop(img, &crop, POSE_LM_SIZE, KIRE_BORDER_REPLICATE, 1.0f / 255.0f, 0.0f, p->scratch, kire_nn_input(p->lm, 0));
     st = kire_nn_run(p->lm, err);
-    p->t_lm_ms = now_ms() - t0;
+    p->t_lm_ms = (kire_clock_seconds() * 1e3) - t0;
     if (st) return st;
     float flag = kire_nn_output(p->lm, p->out_flag)[0];
     out->score = flag;

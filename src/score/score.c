@@ -204,7 +204,6 @@ kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, ki
         if (m) bs += sqrt(s2 / m);
     }
     o->bone_std_mm = 1000 * bs / nb;
-    (void)jitg;
     return KIRE_OK;
 }
 

@@ -2,11 +2,11 @@
  * track.c — the tracking stage: decode a video frame by frame, run the pose
  * tracker on each, hand every result to the caller, report progress.
  */
+#include "kire/clock.h"
 #include "kire/landmarks.h"
 #include "kire/video.h"
 
 #include <string.h>
-#include <time.h>
 
 void kire_track_opts_default(kire_track_opts *o)
 {
@@ -14,12 +14,6 @@ void kire_track_opts_default(kire_track_opts *o)
     kire_pose_opts_default(&o->pose);
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire_landmarks *lm,
                              kire_track_summary *sum, kire_error *err)
@@ -54,7 +48,7 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
                                  : info->duration) - o.start;
         if (span > 0) total = (int64_t)(span * info->fps + 0.5);
     }
-    double t0 = now_s();
+    double t0 = kire_clock_seconds();
     for (int64_t i = 0;; i++) {
         const kire_image *frame;
         double t;
@@ -80,7 +74,7 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
         }
         s.frames++;
         if (o.progress) {
-            kire_progress p = {"tracking", s.frames, total > s.frames ? total : 0, now_s() - t0, t};
+            kire_progress p = {"tracking", s.frames, total > s.frames ? total : 0, kire_clock_seconds() - t0, t};
             if (o.progress(o.progress_user, &p)) {
                 st = kire_error_set(err, KIRE_ERR_INTERRUPTED, "interrupted after %lld frames; nothing was written",
                                     (long long)s.frames);
@@ -88,7 +82,7 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
             }
         }
     }
-    s.seconds = now_s() - t0;
+    s.seconds = kire_clock_seconds() - t0;
     if (s.frames == 0)
         st = kire_error_set(err, KIRE_ERR_FORMAT, "%s has no decodable frames%s (is it damaged?)", path,
                             o.start > 0 || o.end > 0 ? " in the chosen --start/--end range" : "");

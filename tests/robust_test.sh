@@ -23,7 +23,10 @@ ff -f lavfi -i "color=c=0xd6d0c4:s=640x480:r=30:d=1" -f lavfi -i "color=c=0xd6d0
    -filter_complex "[0][2][1]concat=n=3:v=1[v]" -map "[v]" -pix_fmt yuv420p "$T/late.mp4"
 msg=$("$KIRE" convert "$T/late.mp4" -o "$T/late.bvh" 2>&1) && ok || bad "late entry: $msg"
 n=$(frames_in "$T/late.bvh")
-[[ "$msg" == *"(frames 3"* && $n -ge 55 && $n -le 61 ]] && ok || bad "late entry: summary '$msg', $n BVH frames (expected the 60 with the person)"
+[[ "$msg" == *"(frames 3"* && $n -ge 103 && $n -le 106 ]] && ok || bad "late entry: summary '$msg', $n BVH frames (expected the video's 105, poses held)"
+"$KIRE" convert "$T/late.mp4" -o "$T/late_trim.bvh" -q --trim || bad "late entry --trim"
+n=$(frames_in "$T/late_trim.bvh")
+[[ $n -ge 55 && $n -le 61 ]] && ok || bad "late entry --trim: $n BVH frames (expected the 60 with the person)"
 
 # One frame, and a still image.
 ff -i "$T/demo.mp4" -frames:v 1 "$T/one.mp4"

@@ -14,6 +14,10 @@
 /* A person 3 m in front of a 640x480 camera (f = 554 px), walking to the right
  * at 0.5 m/s, waving the left arm and bending the right knee. Landmarks are
  * made from simple body geometry, in BlazePose's conventions. */
+static double g_walk = 0.5;   /* m/s to the right */
+static double g_jump[2] = {0, 0}; /* seconds: both feet off the floor (hips 0.3 m up) */
+static double g_slide = 0;    /* m: the left foot slides back and forth by this much (2 Hz) */
+
 static void make_landmarks(kire_landmarks *lm, int n)
 {
     memset(lm, 0, sizeof *lm);
@@ -51,10 +55,11 @@ static void make_landmarks(kire_landmarks *lm, int n)
         SETP(20, -0.21, -0.1, 0.1);
         SETP(22, -0.2, -0.07, 0.11);
         /* legs: the right knee bends forward by 'knee' radians, the shin folds back */
+        double sl = g_slide * sin(2 * M_PI * 2 * t);
         SETP(25, 0.1, -0.42, 0.01);
-        SETP(27, 0.1, -0.82, -0.02);
-        SETP(29, 0.1, -0.87, -0.07);
-        SETP(31, 0.1, -0.9, 0.12);
+        SETP(27, 0.1 + sl, -0.82, -0.02);
+        SETP(29, 0.1 + sl, -0.87, -0.07);
+        SETP(31, 0.1 + sl, -0.9, 0.12);
         double kx = -0.1, ky = -0.42 * cos(knee), kz = 0.42 * sin(knee);
         SETP(26, kx, ky, kz);
         double ax = -0.1, ay = ky - 0.40 * cos(knee * 0.5), az = kz - 0.40 * sin(knee * 0.5);
@@ -69,7 +74,8 @@ static void make_landmarks(kire_landmarks *lm, int n)
         SETP(9, 0.03, 0.62, 0.08);
         SETP(10, -0.03, 0.62, 0.08);
 #undef SETP
-        double hip_cam[3] = {-0.5 + 0.5 * t, 0.1, 3.0}; /* camera coords: x right, y down, z forward */
+        double up = t >= g_jump[0] && t < g_jump[1] ? 0.3 * sin(M_PI * (t - g_jump[0]) / (g_jump[1] - g_jump[0])) : 0;
+        double hip_cam[3] = {-0.5 + g_walk * t, 0.1 - up, 3.0}; /* camera coords: x right, y down, z forward */
         for (int k = 0; k < KIRE_POSE_N; k++) {
             /* BlazePose world: x right, y down, z away from the camera */
             r.world[k][0] = (float)P[k][0];
@@ -96,6 +102,7 @@ static void test_fit_recovers_joints(void **state)
     kire_error err;
     kire_fit_opts o;
     kire_fit_opts_default(&o);
+    o.contacts = 0; /* this walker skates: its feet slide with the hips */
     if (kire_fit_motion(&lm, &o, &m, &info, &err)) fail_msg("%s", err.msg);
     assert_int_equal(m.n_frames, n);
     assert_int_equal(m.skel.n_joints, KIRE_J_COUNT);
@@ -175,24 +182,210 @@ static void test_fit_gaps_and_no_person(void **state)
 {
     (void)state;
     kire_landmarks lm;
+    g_walk = 0; /* standing (a walker whose feet do not step would skate) */
     make_landmarks(&lm, 60);
+    g_walk = 0.5;
     /* Nobody in the first 10 and last 5 frames, a gap in the middle. */
     for (int f = 0; f < 60; f++)
         if (f < 10 || f >= 55 || (f >= 30 && f < 35)) lm.present[f] = 0;
     kire_motion m;
     kire_fit_info info;
     kire_error err;
-    assert_int_equal(kire_fit_motion(&lm, NULL, &m, &info, &err), KIRE_OK);
+    kire_fit_opts o;
+    kire_fit_opts_default(&o);
+    o.trim = 1;
+    assert_int_equal(kire_fit_motion(&lm, &o, &m, &info, &err), KIRE_OK);
     assert_int_equal(info.first_frame, 10);
     assert_int_equal(info.last_frame, 54);
     assert_int_equal(info.frames_with_person, 40);
+    assert_int_equal(info.gap_frames, 5);
     assert_int_equal(m.n_frames, 45);
     assert_near(info.start_time, 10 / 30.0, 1e-9);
+    kire_motion_free(&m);
+    /* Default: the video's timeline; before and after the person the nearest pose is held. */
+    assert_int_equal(kire_fit_motion(&lm, NULL, &m, &info, &err), KIRE_OK);
+    assert_int_equal(m.n_frames, 60);
+    assert_near(info.start_time, 0, 1e-12);
+    const int J = m.skel.n_joints;
+    for (int k = 0; k < 10; k++)
+        for (int c = 0; c < J * 4; c++) assert_near(m.local_rot[(size_t)k * J * 4 + c], m.local_rot[(size_t)10 * J * 4 + c], 1e-6);
+    for (int k = 55; k < 60; k++)
+        for (int c = 0; c < 3; c++) assert_near(m.local_pos[(size_t)k * J * 3 + c], m.local_pos[(size_t)54 * J * 3 + c], 1e-6);
+    /* The gap (frames 30-34) is bridged: within 6 cm of the fit that saw those frames. */
+    float *wp = malloc((size_t)m.n_frames * J * 3 * sizeof(float)), *wf = malloc((size_t)m.n_frames * J * 3 * sizeof(float));
+    kire_motion_fk(&m, wp, NULL);
+    for (int f = 30; f < 35; f++) lm.present[f] = 1;
+    kire_motion full;
+    assert_int_equal(kire_fit_motion(&lm, NULL, &full, &info, &err), KIRE_OK);
+    kire_motion_fk(&full, wf, NULL);
+    for (int k = 30; k < 35; k++)
+        for (int j = 0; j < J; j++) {
+            const float *a = &wp[((size_t)k * J + j) * 3], *b = &wf[((size_t)k * J + j) * 3];
+            float d = hypotf(hypotf(a[0] - b[0], a[1] - b[1]), a[2] - b[2]);
+            if (d >= 0.06f) fail_msg("frame %d joint %s is %.3f m off", k, m.skel.name[j], d);
+        }
+    free(wf);
+    kire_motion_free(&full);
+    free(wp);
     kire_motion_free(&m);
     for (int f = 0; f < 60; f++) lm.present[f] = 0;
     assert_int_equal(kire_fit_motion(&lm, NULL, &m, &info, &err), KIRE_ERR_NO_PERSON);
     assert_non_null(strstr(err.msg, "no person"));
     kire_landmarks_free(&lm);
+}
+
+/* World positions of the fitted joints (caller frees). */
+static float *fit_joints(const kire_landmarks *lm, const kire_fit_opts *o, kire_motion *m, kire_fit_info *info)
+{
+    kire_error err;
+    if (kire_fit_motion(lm, o, m, info, &err)) fail_msg("%s", err.msg);
+    float *wp = malloc((size_t)m->n_frames * m->skel.n_joints * 3 * sizeof(float));
+    kire_motion_fk(m, wp, NULL);
+    return wp;
+}
+
+static double joint_dist(const float *a, const float *b, size_t i)
+{
+    return sqrt(pow(a[3 * i] - b[3 * i], 2) + pow(a[3 * i + 1] - b[3 * i + 1], 2) + pow(a[3 * i + 2] - b[3 * i + 2], 2));
+}
+
+/* Swaps left and right labels of landmark pairs (world and image) in frame f. */
+static void swap_frame(kire_landmarks *lm, int f, int from_pair, int to_pair)
+{
+    static const int pairs[16][2] = {{1, 4}, {2, 5}, {3, 6}, {7, 8}, {9, 10}, {11, 12}, {13, 14}, {15, 16},
+                                     {17, 18}, {19, 20}, {21, 22}, {23, 24}, {25, 26}, {27, 28}, {29, 30}, {31, 32}};
+    for (int p = from_pair; p < to_pair; p++) {
+        float *a = &lm->world[((size_t)f * KIRE_POSE_N + pairs[p][0]) * 3], *b = &lm->world[((size_t)f * KIRE_POSE_N + pairs[p][1]) * 3];
+        for (int c = 0; c < 3; c++) { float t = a[c]; a[c] = b[c]; b[c] = t; }
+        float *ia = &lm->image[((size_t)f * KIRE_POSE_N + pairs[p][0]) * 5], *ib = &lm->image[((size_t)f * KIRE_POSE_N + pairs[p][1]) * 5];
+        for (int c = 0; c < 5; c++) { float t = ia[c]; ia[c] = ib[c]; ib[c] = t; }
+    }
+}
+
+static void test_fit_repairs_swaps_and_flips(void **state)
+{
+    (void)state;
+    kire_landmarks lm, bad;
+    make_landmarks(&lm, 90);
+    make_landmarks(&bad, 90);
+    for (int f = 40; f < 43; f++) swap_frame(&bad, f, 12, 16); /* legs swapped for 3 frames */
+    for (int f = 60; f < 62; f++) swap_frame(&bad, f, 0, 16);  /* the whole body flipped for 2 */
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&bad, NULL, &m1, &i1);
+    print_message("swaps repaired: %d frames\n", i1.swaps_repaired);
+    assert_int_equal(i0.swaps_repaired, 0);
+    assert_true(i1.swaps_repaired >= 5);
+    double worst = 0;
+    for (size_t i = 0; i < (size_t)90 * KIRE_J_COUNT; i++) worst = fmax(worst, joint_dist(w0, w1, i));
+    print_message("largest joint difference from the clean fit: %.4f m\n", worst);
+    assert_true(worst < 0.01);
+    free(w0), free(w1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&lm), kire_landmarks_free(&bad);
+}
+
+/* Mean |third difference| of all joints relative to the hips (m/frame^3). */
+static double jitter(const float *w, int n)
+{
+    double s = 0;
+    long c = 0;
+    for (int f = 0; f + 3 < n; f++)
+        for (int j = 1; j < KIRE_J_COUNT; j++) {
+            double v = 0;
+            for (int d = 0; d < 3; d++) {
+                double p[4];
+                for (int e = 0; e < 4; e++)
+                    p[e] = w[((size_t)(f + e) * KIRE_J_COUNT + j) * 3 + d] - w[((size_t)(f + e) * KIRE_J_COUNT) * 3 + d];
+                double jk = -p[0] + 3 * p[1] - 3 * p[2] + p[3];
+                v += jk * jk;
+            }
+            s += sqrt(v), c++;
+        }
+    return s / c;
+}
+
+static void test_fit_removes_jitter(void **state)
+{
+    (void)state;
+    kire_landmarks lm, noisy;
+    g_walk = 0;
+    make_landmarks(&lm, 120);
+    make_landmarks(&noisy, 120);
+    g_walk = 0.5;
+    unsigned seed = 7;
+    for (size_t i = 0; i < (size_t)120 * KIRE_POSE_N; i++) {
+        for (int c = 0; c < 3; c++) noisy.world[i * 3 + c] += (float)(0.015 * ((rand_r(&seed) / (double)RAND_MAX) * 2 - 1));
+        for (int c = 0; c < 2; c++) noisy.image[i * 5 + c] += (float)(3 * ((rand_r(&seed) / (double)RAND_MAX) * 2 - 1));
+    }
+    kire_fit_opts pf;
+    kire_fit_opts_default(&pf);
+    pf.solver = KIRE_FIT_PER_FRAME;
+    kire_motion m0, m1, m2;
+    kire_fit_info i0, i1, i2;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&noisy, NULL, &m1, &i1), *w2 = fit_joints(&noisy, &pf, &m2, &i2);
+    double j0 = jitter(w0, 120), j1 = jitter(w1, 120), j2 = jitter(w2, 120);
+    print_message("jitter mm/frame^3: clean %.2f, noisy per-frame %.2f, noisy whole-clip %.2f\n", 1000 * j0, 1000 * j2, 1000 * j1);
+    assert_true(j1 < j2 / 3);
+    assert_true(j1 < 2 * j0 + 0.001);
+    double err = 0;
+    for (size_t i = 0; i < (size_t)120 * KIRE_J_COUNT; i++) err += joint_dist(w0, w1, i) / (120 * KIRE_J_COUNT);
+    print_message("mean joint distance from the clean fit: %.4f m\n", err);
+    assert_true(err < 0.03);
+    free(w0), free(w1), free(w2);
+    kire_motion_free(&m0), kire_motion_free(&m1), kire_motion_free(&m2);
+    kire_landmarks_free(&lm), kire_landmarks_free(&noisy);
+}
+
+/* Mean horizontal speed of a joint over frames a..b (m/frame). */
+static double slide(const float *w, int j, int a, int b)
+{
+    double s = 0;
+    for (int f = a; f < b; f++) {
+        const float *p = &w[((size_t)f * KIRE_J_COUNT + j) * 3], *q = &w[((size_t)(f + 1) * KIRE_J_COUNT + j) * 3];
+        s += hypot(q[0] - p[0], q[2] - p[2]);
+    }
+    return s / (b - a);
+}
+
+static void test_fit_plants_feet_and_keeps_jumps(void **state)
+{
+    (void)state;
+    kire_landmarks lm;
+    g_walk = 0;
+    g_slide = 0.03; /* the planted left foot skates 3 cm back and forth */
+    make_landmarks(&lm, 90);
+    kire_fit_opts pf;
+    kire_fit_opts_default(&pf);
+    pf.solver = KIRE_FIT_PER_FRAME;
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&lm, &pf, &m0, &i0), *w1 = fit_joints(&lm, NULL, &m1, &i1);
+    double s0 = slide(w0, KIRE_J_LFOOT, 10, 80), s1 = slide(w1, KIRE_J_LFOOT, 10, 80);
+    print_message("left ankle sliding mm/frame: per-frame %.2f, whole-clip %.2f; %d frames planted\n", 1000 * s0, 1000 * s1,
+                  i1.contact_frames);
+    assert_true(s0 > 0.004);
+    assert_true(s1 < 0.0005);
+    assert_true(i1.contact_frames > 60);
+    /* Planted on the floor (Y = 0): the ankle at its height over the heel. */
+    for (int f = 10; f < 80; f++) assert_true(fabsf(w1[((size_t)f * KIRE_J_COUNT + KIRE_J_LFOOT) * 3 + 1]) < 0.12f);
+    free(w0), free(w1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&lm);
+    /* A jump stays a jump: both feet leave the floor and the hips rise. */
+    g_slide = 0;
+    g_jump[0] = 1.0, g_jump[1] = 1.5;
+    make_landmarks(&lm, 90);
+    float *w = fit_joints(&lm, NULL, &m1, &i1);
+    double h0 = w[((size_t)15 * KIRE_J_COUNT) * 3 + 1], top = w[((size_t)37 * KIRE_J_COUNT) * 3 + 1];
+    double feet = fmin(w[((size_t)37 * KIRE_J_COUNT + KIRE_J_LFOOT) * 3 + 1], w[((size_t)37 * KIRE_J_COUNT + KIRE_J_RFOOT) * 3 + 1]);
+    print_message("jump: hips %.3f -> %.3f m, lowest ankle at the top %.3f m\n", h0, top, feet);
+    assert_true(top - h0 > 0.22);
+    assert_true(feet > 0.2);
+    free(w);
+    kire_motion_free(&m1);
+    kire_landmarks_free(&lm);
+    g_walk = 0.5, g_jump[0] = g_jump[1] = 0;
 }
 
 static void test_convert_shared_clips(void **state)
@@ -230,6 +423,9 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fit_recovers_joints),
         cmocka_unit_test(test_fit_gaps_and_no_person),
+        cmocka_unit_test(test_fit_repairs_swaps_and_flips),
+        cmocka_unit_test(test_fit_removes_jitter),
+        cmocka_unit_test(test_fit_plants_feet_and_keeps_jumps),
         cmocka_unit_test(test_convert_shared_clips),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);

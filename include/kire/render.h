@@ -48,6 +48,9 @@ void kire_raster_triangle(kire_raster *r, const float a[3], const float b[3], co
 /* The room (floor at Y = 0 and a back wall) and the figure posed by frame k
  * of a motion on Kire's skeleton. */
 void kire_render_room(kire_raster *r);
+/* A larger room for travelling motion: the floor tiled out to `extent` m
+ * around the origin and the back wall at Z = wall_z. */
+void kire_render_room_sized(kire_raster *r, double wall_z, double extent);
 void kire_render_figure(kire_raster *r, const kire_motion *m, const float *world_pos, const float *world_rot, int k);
 
 /* The built-in demo motion on Kire's skeleton (a 1.7 m person): stepping,
@@ -62,11 +65,17 @@ typedef struct kire_demo_clip_opts {
     const char *truth_json;     /* optional: camera + per-frame true joints (m) and their pixels */
     const char *truth_bvh;      /* optional: the true motion as BVH (cm) */
     double camera_angle_deg;    /* camera turned this far around the figure (0 = front; 35 = to the side) */
+    const char *motion_bvh;     /* optional: play this BVH (any humanoid, retargeted) instead of the demo motion;
+                                   seconds <= 0 then plays it to its end */
+    double motion_start;        /* seconds into motion_bvh to start from */
 } kire_demo_clip_opts;
 
 void kire_demo_clip_opts_default(kire_demo_clip_opts *o);
 /* The default demo camera for a width x height frame. */
 void kire_demo_camera(int width, int height, double angle_deg, kire_camera *cam);
+/* The demo camera moved back far enough to keep in view a figure whose hips
+ * stay within `reach` m of the origin (horizontally). */
+void kire_demo_camera_reach(int width, int height, double angle_deg, double reach, kire_camera *cam);
 /* Renders the demo motion in the room to a video file (and its ground truth). */
 kire_status kire_render_demo_clip(const char *video_path, const kire_demo_clip_opts *o, kire_error *err);
 

@@ -42,6 +42,8 @@ typedef struct kire_score {
     double foot_slide_mm;      /* mean horizontal speed of predicted ankles in true contacts, mm/frame */
     double penetration_mm, floating_mm; /* predicted lowest foot below / above the floor in true contacts */
     double bone_std_mm;        /* mean over bones of the std of their length */
+    double hand_peak_ratio;    /* fastest wrist speed (pelvis-relative) of the prediction over the truth's,
+                                  averaged over both wrists: below 1 the fastest moves lost speed */
 } kire_score;
 
 /* Scores pred against truth (frame k of pred matched to frame k of truth). */

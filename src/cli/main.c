@@ -92,6 +92,7 @@ static void print_help(void)
            "  kire landmarks INPUT -o OUT.json [options]   3D body landmarks per frame\n"
            "  kire score --truth T.json (--bvh B.bvh | --landmarks L.json)  errors against ground truth (JSON)\n"
            "  kire render-demo -o OUT.mp4 [--truth T.json] [--truth-bvh T.bvh] [--seconds S] [--size WxH]\n"
+           "                  [--camera-angle DEG] [--motion IN.bvh [--motion-start S]]\n"
            "                                               render Kire's built-in demo clip\n\n"
            "options:\n"
            "  -o, --output PATH     output file (written atomically)\n"
@@ -108,6 +109,11 @@ static void print_help(void)
            "  --landmarks OUT.json  also write the landmarks (as kire landmarks)\n"
            "  --fov DEG             camera field of view across the longer image side (default 60)\n"
            "  --fps N               BVH frame rate (default: the video's)\n"
+           "  --per-frame           fit each frame on its own (no whole-clip solve, no contacts)\n"
+           "  --trim                output only the frames from the first to the last with a person\n"
+           "  --no-contacts         do not plant the feet\n"
+           "  --smooth LO:HI        smoothing cutoffs (Hz) of a still and of a fast point (default 1:6)\n"
+           "  --reproj-weight W     0..1: how far points move onto the image landmarks (default 0.5)\n"
            "  --units cm|m          BVH length unit (default cm)\n"
            "  --in-place            keep the hips over the origin (no travel)\n"
            "emphasis (convert, emphasize, blocks):\n"
@@ -269,8 +275,28 @@ static int parse_common(int argc, char **argv, cli_opts *o)
             else return usage_error("--units must be cm or m, not '%s'", val);
         } else if (is_convert && !strcmp(a, "--in-place")) {
             o->conv.in_place = 1;
+        } else if (is_convert && !strcmp(a, "--per-frame")) {
+            o->conv.fit.solver = KIRE_FIT_PER_FRAME;
+        } else if (is_convert && !strcmp(a, "--trim")) {
+            o->conv.fit.trim = 1;
+        } else if (is_convert && !strcmp(a, "--no-contacts")) {
+            o->conv.fit.contacts = 0;
+        } else if (is_convert && !strcmp(a, "--reproj-weight")) {
+            NEED_VAL;
+            double d;
+            if (!parse_double(val, &d) || !(d >= 0 && d <= 1)) return usage_error("--reproj-weight needs 0..1, not '%s'", val);
+            o->conv.fit.reproj_weight = d;
+        } else if (is_convert && !strcmp(a, "--smooth")) {
+            NEED_VAL;
+            double lo, hi;
+            char tail;
+            if (sscanf(val, "%lf:%lf%c", &lo, &hi, &tail) != 2 || !(lo > 0 && hi >= lo && hi <= 30))
+                return usage_error("--smooth needs LO:HI cutoffs in Hz (0 < LO <= HI <= 30), not '%s'", val);
+            o->conv.fit.smooth_min_hz = lo;
+            o->conv.fit.smooth_max_hz = hi;
         } else if (!strcmp(a, "--static")) {
             o->track.pose.static_image_mode = 1;
+
         } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
             o->force = 1;
         } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
@@ -359,6 +385,11 @@ static int cmd_convert(int argc, char **argv)
                         "hips travelled %.2f m, reprojection %.1f px, %.1f s -> %s\n",
                 (long long)sum.track.frames, (long long)sum.track.frames_with_person, sum.fit.first_frame,
                 sum.fit.last_frame, sum.out_frames, sum.fps, sum.fit.root_travel, sum.reproj_px, sum.seconds, o.output);
+        if (o.conv.fit.solver == KIRE_FIT_CLIP)
+            fprintf(stderr, "kire: whole-clip solve: %d frames with left/right repaired, %d frames with a planted heel, "
+                            "%d missing frames bridged%s\n",
+                    sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames,
+                    o.conv.fit.trim ? "" : ", poses held before and after the person");
         if (o.conv.overlay_out) fprintf(stderr, "kire: overlay -> %s\n", o.conv.overlay_out);
         if (o.conv.landmarks_out) fprintf(stderr, "kire: landmarks -> %s\n", o.conv.landmarks_out);
     }
@@ -545,9 +576,9 @@ static int cmd_score(int argc, char **argv)
     /* One JSON object on stdout: the figures, mm (per frame, per frame^2, per frame^3). */
     printf("{\"frames\": %d, \"mpjpe_mm\": %.2f, \"pa_mpjpe_mm\": %.2f, \"accel_err_mm\": %.3f, \"jitter_mm\": %.3f, "
            "\"jitter_true_mm\": %.3f, \"foot_slide_mm\": %.3f, \"penetration_mm\": %.2f, \"floating_mm\": %.2f, "
-           "\"bone_std_mm\": %.3f}\n",
+           "\"bone_std_mm\": %.3f, \"hand_peak_ratio\": %.3f}\n",
            s.frames, s.mpjpe_mm, s.pa_mpjpe_mm, s.accel_err_mm, s.jitter_mm, s.jitter_true_mm, s.foot_slide_mm,
-           s.penetration_mm, s.floating_mm, s.bone_std_mm);
+           s.penetration_mm, s.floating_mm, s.bone_std_mm, s.hand_peak_ratio);
     return 0;
 }
 
@@ -556,11 +587,18 @@ static int cmd_render_demo(int argc, char **argv)
     kire_demo_clip_opts o;
     kire_demo_clip_opts_default(&o);
     const char *out = NULL;
+    int seconds_given = 0;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
         double d;
         if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && val) {
             out = argv[++i];
+        } else if (!strcmp(a, "--motion") && val) {
+            o.motion_bvh = argv[++i];
+        } else if (!strcmp(a, "--motion-start") && val) {
+            if (!parse_double(argv[++i], &d) || !(d >= 0 && d <= 36000))
+                return usage_error("--motion-start needs seconds (0 or more), not '%s'", argv[i]);
+            o.motion_start = d;
         } else if (!strcmp(a, "--truth") && val) {
             o.truth_json = argv[++i];
         } else if (!strcmp(a, "--truth-bvh") && val) {
@@ -569,8 +607,9 @@ static int cmd_render_demo(int argc, char **argv)
             if (!parse_double(argv[++i], &d) || d < -90 || d > 90) return usage_error("--camera-angle needs -90..90 degrees, not '%s'", argv[i]);
             o.camera_angle_deg = d;
         } else if (!strcmp(a, "--seconds") && val) {
-            if (!parse_double(argv[++i], &d) || d <= 0 || d > 600) return usage_error("--seconds needs 0..600, not '%s'", argv[i]);
+            if (!parse_double(argv[++i], &d) || !(d > 0 && d <= 600)) return usage_error("--seconds needs 0..600, not '%s'", argv[i]);
             o.seconds = d;
+            seconds_given = 1;
         } else if (!strcmp(a, "--size") && val) {
             int w, h;
             if (sscanf(argv[++i], "%dx%d", &w, &h) != 2 || w < 64 || h < 64 || w > 3840 || h > 2160)
@@ -584,6 +623,7 @@ static int cmd_render_demo(int argc, char **argv)
         }
     }
     if (!out) return usage_error("%s needs an output: -o OUT.mp4", argv[1]);
+    if (o.motion_bvh && !seconds_given) o.seconds = 0; /* the whole motion */
     kire_error err;
     if (kire_render_demo_clip(out, &o, &err)) return fail(&err);
     return 0;

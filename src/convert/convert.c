@@ -164,7 +164,9 @@ kire_status kire_motion_from_video(const char *input, const kire_track_opts *tra
     kire_landmarks lm;
     memset(&lm, 0, sizeof lm);
     kire_track_summary s;
-    kire_status st = kire_track_video(input, track, &lm, &s, err);
+    kire_track_opts to = *track;
+    if (!fit || fit->solver == KIRE_FIT_CLIP) to.pose.smooth_landmarks = 0;
+    kire_status st = kire_track_video(input, &to, &lm, &s, err);
     if (!st) {
         st = kire_fit_motion(&lm, fit, out, info, err);
         if (st == KIRE_ERR_NO_PERSON) kire_error_prefix(err, "%s", input);
@@ -199,6 +201,8 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     frame_sink sink = {.path = o.landmarks_out, .input = input, .model = kire_pose_model_name(o.track.pose.model),
                        .overwrite = o.overwrite, .chained = o.track.on_frame, .chained_user = o.track.frame_user};
     kire_track_opts to = o.track;
+    /* The whole-clip solve smooths without lag: the tracker's one-euro filter would only blunt fast moves. */
+    if (o.fit.solver == KIRE_FIT_CLIP) to.pose.smooth_landmarks = 0;
     to.on_frame = sink_frame;
     to.frame_user = &sink;
     if ((st = kire_track_video(input, &to, &lm, &s.track, err))) goto fail;

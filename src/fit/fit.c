@@ -6,7 +6,7 @@
  * placed in the world by a pinhole-camera fit of image against world
  * landmarks, resampled to a uniform frame rate, floor under the feet.
  */
-#include "kire/fit.h"
+#include "fit_internal.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -19,14 +19,6 @@ const char *const kire_joint_names[KIRE_J_COUNT] = {
     "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase",
     "RightUpLeg", "RightLeg", "RightFoot", "RightToeBase"};
 
-static const int kire_parent[KIRE_J_COUNT] = {-1, 0, 1, 2, 3, 2, 5, 6, 7, 2, 9, 10, 11, 0, 13, 14, 15, 0, 17, 18, 19};
-
-/* BlazePose landmark indices. */
-enum {
-    BP_NOSE = 0, BP_LEAR = 7, BP_REAR = 8, BP_LSH = 11, BP_RSH = 12, BP_LEL = 13, BP_REL = 14, BP_LWR = 15,
-    BP_RWR = 16, BP_LPINKY = 17, BP_RPINKY = 18, BP_LINDEX = 19, BP_RINDEX = 20, BP_LHIP = 23, BP_RHIP = 24,
-    BP_LKNEE = 25, BP_RKNEE = 26, BP_LANK = 27, BP_RANK = 28, BP_LHEEL = 29, BP_RHEEL = 30, BP_LTOE = 31, BP_RTOE = 32
-};
 
 void kire_fit_opts_default(kire_fit_opts *o)
 {
@@ -34,64 +26,15 @@ void kire_fit_opts_default(kire_fit_opts *o)
     o->root_motion = 1;
     o->root_smooth = 0.2;
     o->fps = 0;
-}
-
-/* ---- small vector helpers (double precision) ---- */
-typedef struct { double x, y, z; } v3;
-static v3 V(double x, double y, double z) { v3 r = {x, y, z}; return r; }
-static v3 add(v3 a, v3 b) { return V(a.x + b.x, a.y + b.y, a.z + b.z); }
-static v3 sub(v3 a, v3 b) { return V(a.x - b.x, a.y - b.y, a.z - b.z); }
-static v3 mul(v3 a, double s) { return V(a.x * s, a.y * s, a.z * s); }
-static double dot(v3 a, v3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-static v3 cross(v3 a, v3 b) { return V(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x); }
-static double len(v3 a) { return sqrt(dot(a, a)); }
-static v3 unit(v3 a)
-{
-    double l = len(a);
-    return l > 1e-12 ? mul(a, 1.0 / l) : V(0, 0, 0);
-}
-static v3 mid(v3 a, v3 b) { return mul(add(a, b), 0.5); }
-
-typedef struct { double m[3][3]; } m3;
-static v3 mv(const m3 *R, v3 v)
-{
-    return V(R->m[0][0] * v.x + R->m[0][1] * v.y + R->m[0][2] * v.z, R->m[1][0] * v.x + R->m[1][1] * v.y + R->m[1][2] * v.z,
-             R->m[2][0] * v.x + R->m[2][1] * v.y + R->m[2][2] * v.z);
-}
-
-/* Rotation taking the rest frame (d0 primary, s0 secondary) onto (d, s). */
-static m3 align(v3 d0, v3 s0, v3 d, v3 s)
-{
-    v3 a1 = unit(d0), b1 = unit(d);
-    if (len(b1) == 0) b1 = a1;
-    v3 a2 = unit(sub(s0, mul(a1, dot(s0, a1))));
-    v3 b2 = unit(sub(s, mul(b1, dot(s, b1))));
-    if (len(b2) == 0) { /* secondary parallel to primary: any perpendicular */
-        v3 t = fabs(b1.x) < 0.9 ? V(1, 0, 0) : V(0, 1, 0);
-        b2 = unit(sub(t, mul(b1, dot(t, b1))));
-    }
-    v3 a3 = cross(a1, a2), b3 = cross(b1, b2);
-    m3 R;
-    double A[3][3] = {{a1.x, a2.x, a3.x}, {a1.y, a2.y, a3.y}, {a1.z, a2.z, a3.z}};
-    double B[3][3] = {{b1.x, b2.x, b3.x}, {b1.y, b2.y, b3.y}, {b1.z, b2.z, b3.z}};
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) R.m[r][c] = B[r][0] * A[c][0] + B[r][1] * A[c][1] + B[r][2] * A[c][2];
-    return R;
-}
-
-static m3 mt(const m3 *A) /* transpose */
-{
-    m3 T;
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) T.m[r][c] = A->m[c][r];
-    return T;
-}
-static m3 mm(const m3 *A, const m3 *B)
-{
-    m3 C;
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) C.m[r][c] = A->m[r][0] * B->m[0][c] + A->m[r][1] * B->m[1][c] + A->m[r][2] * B->m[2][c];
-    return C;
+    o->solver = KIRE_FIT_CLIP;
+    o->trim = 0;
+    o->reproj_weight = 0.5;
+    o->smooth_min_hz = 1.0;
+    o->smooth_max_hz = 6.0;
+    o->smooth_speed = 1.5;
+    o->root_depth_hz = 0.8;
+    o->contacts = 1;
+    o->accel_knee = 40;
 }
 
 /* ---- landmarks in Kire's axes ---- */
@@ -177,18 +120,12 @@ static void estimate_bones(const kire_landmarks *lm, const int *fr, int n, bones
     if (b->ankle_height < 0.02 || b->ankle_height > 0.2) b->ankle_height = 0.07 * s;
 }
 
-/* Rest-pose geometry shared by the skeleton and the solver. */
-#define SPINE_F 0.12
-#define CHEST_F 0.33
-#define NECK_F 0.55
-#define CLAV_IN 0.2   /* clavicle start, as a fraction of half the shoulder width */
-static v3 foot_dir0(void) { return unit(V(0, -0.45, 1)); }
 
 static void build_skeleton(const bones *b, kire_skeleton *s)
 {
     for (int j = 0; j < KIRE_J_COUNT; j++) {
         snprintf(s->name[j], KIRE_NAME_MAX, "%s", kire_joint_names[j]);
-        s->parent[j] = kire_parent[j];
+        s->parent[j] = kire_fit_parent[j];
         s->n_channels[j] = 3;
         s->channel[j][0] = KIRE_CH_ZROT;
         s->channel[j][1] = KIRE_CH_XROT;
@@ -198,17 +135,17 @@ static void build_skeleton(const bones *b, kire_skeleton *s)
     static const uint8_t root_ch[6] = {KIRE_CH_XPOS, KIRE_CH_YPOS, KIRE_CH_ZPOS, KIRE_CH_ZROT, KIRE_CH_XROT, KIRE_CH_YROT};
     memcpy(s->channel[0], root_ch, 6);
 #define SET(j, x, y, z) (s->offset[j][0] = (float)(x), s->offset[j][1] = (float)(y), s->offset[j][2] = (float)(z))
-    double clav = b->shoulder_half * (1 - CLAV_IN);
+    double clav = b->shoulder_half * (1 - KIRE_CLAV_IN);
     SET(KIRE_J_HIPS, 0, 0, 0);
-    SET(KIRE_J_SPINE, 0, SPINE_F * b->torso, 0);
-    SET(KIRE_J_CHEST, 0, CHEST_F * b->torso, 0);
-    SET(KIRE_J_NECK, 0, NECK_F * b->torso, 0);
+    SET(KIRE_J_SPINE, 0, KIRE_SPINE_F * b->torso, 0);
+    SET(KIRE_J_CHEST, 0, KIRE_CHEST_F * b->torso, 0);
+    SET(KIRE_J_NECK, 0, KIRE_NECK_F * b->torso, 0);
     SET(KIRE_J_HEAD, 0, b->neck_head, 0);
-    SET(KIRE_J_LSHOULDER, CLAV_IN * b->shoulder_half, 0.9 * NECK_F * b->torso, 0);
+    SET(KIRE_J_LSHOULDER, KIRE_CLAV_IN * b->shoulder_half, 0.9 * KIRE_NECK_F * b->torso, 0);
     SET(KIRE_J_LARM, clav, 0, 0);
     SET(KIRE_J_LFOREARM, b->upper_arm, 0, 0);
     SET(KIRE_J_LHAND, b->forearm, 0, 0);
-    SET(KIRE_J_RSHOULDER, -CLAV_IN * b->shoulder_half, 0.9 * NECK_F * b->torso, 0);
+    SET(KIRE_J_RSHOULDER, -KIRE_CLAV_IN * b->shoulder_half, 0.9 * KIRE_NECK_F * b->torso, 0);
     SET(KIRE_J_RARM, -clav, 0, 0);
     SET(KIRE_J_RFOREARM, -b->upper_arm, 0, 0);
     SET(KIRE_J_RHAND, -b->forearm, 0, 0);
@@ -218,7 +155,7 @@ static void build_skeleton(const bones *b, kire_skeleton *s)
     SET(KIRE_J_RUPLEG, -b->hip_half, 0, 0);
     SET(KIRE_J_RLEG, 0, -b->thigh, 0);
     SET(KIRE_J_RFOOT, 0, -b->shin, 0);
-    v3 fd = foot_dir0();
+    v3 fd = kire_foot_dir0();
     SET(KIRE_J_LTOE, fd.x * 0.75 * b->foot, fd.y * 0.75 * b->foot, fd.z * 0.75 * b->foot);
     SET(KIRE_J_RTOE, fd.x * 0.75 * b->foot, fd.y * 0.75 * b->foot, fd.z * 0.75 * b->foot);
 #undef SET
@@ -235,84 +172,8 @@ static void build_skeleton(const bones *b, kire_skeleton *s)
     }
 }
 
-/* Bend-plane normal of a limb, blended toward a fallback when the limb is straight. */
-static v3 bend_normal(v3 a, v3 b, v3 fallback)
-{
-    v3 n = cross(a, b);
-    double sn = len(n) / fmax(len(a) * len(b), 1e-12);
-    double w = (sn - 0.12) / 0.2;
-    w = w < 0 ? 0 : (w > 1 ? 1 : w);
-    v3 r = add(mul(unit(n), w), mul(unit(fallback), 1 - w));
-    return len(r) > 1e-9 ? unit(r) : unit(fallback);
-}
-
-typedef struct solver_state {
-    int have_prev;
-    v3 prev_ref[KIRE_J_COUNT]; /* world twist references of the previous frame */
-} solver_state;
-
-/* Solves world rotations W[j] for one frame of hip-centred targets. */
-static void solve_frame(const kire_landmarks *lm, int f, const kire_skeleton *s, solver_state *st, m3 *W)
-{
-    v3 P[KIRE_J_COUNT];
-    v3 lhip = lmw(lm, f, BP_LHIP), rhip = lmw(lm, f, BP_RHIP), H = mid(lhip, rhip);
-    v3 lsh = lmw(lm, f, BP_LSH), rsh = lmw(lm, f, BP_RSH), S = mid(lsh, rsh);
-    v3 lear = lmw(lm, f, BP_LEAR), rear = lmw(lm, f, BP_REAR), HC = mid(lear, rear), nose = lmw(lm, f, BP_NOSE);
-#define OFF(j) V(s->offset[j][0], s->offset[j][1], s->offset[j][2])
-#define CHILD(j, c) (P[c] = add(P[j], mv(&W[j], OFF(c))))
-    P[KIRE_J_HIPS] = H;
-    W[KIRE_J_HIPS] = align(V(1, 0, 0), V(0, 1, 0), sub(lhip, rhip), sub(S, H));
-    CHILD(KIRE_J_HIPS, KIRE_J_SPINE);
-    v3 lateral = add(unit(sub(lhip, rhip)), unit(sub(lsh, rsh)));
-    W[KIRE_J_SPINE] = align(V(0, 1, 0), V(1, 0, 0), sub(S, P[KIRE_J_SPINE]), lateral);
-    CHILD(KIRE_J_SPINE, KIRE_J_CHEST);
-    W[KIRE_J_CHEST] = align(V(0, 1, 0), V(1, 0, 0), sub(S, P[KIRE_J_CHEST]), sub(lsh, rsh));
-    CHILD(KIRE_J_CHEST, KIRE_J_NECK);
-    W[KIRE_J_NECK] = align(V(0, 1, 0), V(1, 0, 0), sub(HC, P[KIRE_J_NECK]), sub(lear, rear));
-    CHILD(KIRE_J_NECK, KIRE_J_HEAD);
-    W[KIRE_J_HEAD] = align(V(1, 0, 0), V(0, 0, 1), sub(lear, rear), sub(nose, HC));
-    v3 chest_fwd = mv(&W[KIRE_J_CHEST], V(0, 0, 1));
-    for (int side = 0; side < 2; side++) {
-        int sh = side ? KIRE_J_RSHOULDER : KIRE_J_LSHOULDER, arm = sh + 1, fore = sh + 2, hand = sh + 3;
-        double sx = side ? -1 : 1;
-        v3 t_sh = side ? rsh : lsh, t_el = lmw(lm, f, side ? BP_REL : BP_LEL), t_wr = lmw(lm, f, side ? BP_RWR : BP_LWR);
-        v3 t_ix = lmw(lm, f, side ? BP_RINDEX : BP_LINDEX), t_pk = lmw(lm, f, side ? BP_RPINKY : BP_LPINKY);
-        CHILD(KIRE_J_CHEST, sh);
-        W[sh] = align(V(sx, 0, 0), V(0, 0, 1), sub(t_sh, P[sh]), chest_fwd);
-        CHILD(sh, arm);
-        v3 n0 = V(0, -sx, 0); /* elbow hinge axis at rest */
-        v3 fb = st->have_prev ? st->prev_ref[arm] : mv(&W[sh], n0);
-        v3 n = bend_normal(sub(t_el, t_sh), sub(t_wr, t_el), fb);
-        st->prev_ref[arm] = n;
-        W[arm] = align(V(sx, 0, 0), n0, sub(t_el, P[arm]), n);
-        CHILD(arm, fore);
-        W[fore] = align(V(sx, 0, 0), n0, sub(t_wr, P[fore]), n);
-        CHILD(fore, hand);
-        W[hand] = align(V(sx, 0, 0), V(0, 0, 1), sub(mid(t_ix, t_pk), P[hand]), sub(t_ix, t_pk));
-    }
-    for (int side = 0; side < 2; side++) {
-        int up = side ? KIRE_J_RUPLEG : KIRE_J_LUPLEG, leg = up + 1, foot = up + 2, toe = up + 3;
-        v3 t_hip = side ? rhip : lhip, t_kn = lmw(lm, f, side ? BP_RKNEE : BP_LKNEE);
-        v3 t_an = lmw(lm, f, side ? BP_RANK : BP_LANK), t_toe = lmw(lm, f, side ? BP_RTOE : BP_LTOE);
-        CHILD(KIRE_J_HIPS, up);
-        v3 fb = st->have_prev ? st->prev_ref[up] : mv(&W[KIRE_J_HIPS], V(1, 0, 0));
-        v3 n = bend_normal(sub(t_kn, t_hip), sub(t_an, t_kn), fb);
-        st->prev_ref[up] = n;
-        W[up] = align(V(0, -1, 0), V(1, 0, 0), sub(t_kn, P[up]), n);
-        CHILD(up, leg);
-        W[leg] = align(V(0, -1, 0), V(1, 0, 0), sub(t_an, P[leg]), n);
-        CHILD(leg, foot);
-        W[foot] = align(foot_dir0(), V(1, 0, 0), sub(t_toe, P[foot]), mv(&W[leg], V(1, 0, 0)));
-        CHILD(foot, toe);
-        W[toe] = W[foot];
-    }
-#undef OFF
-#undef CHILD
-    st->have_prev = 1;
-}
-
 /* Camera-frame hip position (x right, y down, z forward; m) from image vs world landmarks. */
-static int solve_root(const kire_landmarks *lm, int f, double focal, double cx, double cy, double T[3])
+int kire_fit_solve_root(const kire_landmarks *lm, int f, double focal, double cx, double cy, double T[3])
 {
     double A[3][3] = {{0}}, b[3] = {0};
     int used = 0;
@@ -385,6 +246,158 @@ void kire_fit_project(const kire_fit_info *info, const float p[3], float px[2])
     px[1] = (float)(info->focal_px * cym / czm + info->cy);
 }
 
+/* Pose samples at source times, before resampling: world rotations and the
+ * hips' world position (X right, Y up, Z toward the camera). */
+typedef struct samples {
+    int n;
+    double *t;
+    m3 *W;     /* [n][J] */
+    v3 *root;  /* [n] */
+} samples;
+
+/* Kire 0.1's fit: each present frame on its own from hip-centred world
+ * landmarks; the root from the camera fit, Gaussian-smoothed; floor from
+ * the ankles. */
+static void per_frame_samples(const kire_landmarks *lm, const int *fr, int n, const kire_skeleton *sk,
+                              const kire_fit_camera *cam, const kire_fit_opts *o, samples *S, double *buf)
+{
+    kire_frame_solver fs;
+    memset(&fs, 0, sizeof fs);
+    v3 T[KIRE_POSE_N], P[KIRE_J_COUNT];
+    double *rx = buf + n, *ry = buf + 2 * n, *rz = buf + 3 * n, *tmp = buf + 4 * n;
+    double last[3] = {0, 0, 3};
+    for (int i = 0; i < n; i++) {
+        for (int k = 0; k < KIRE_POSE_N; k++) T[k] = lmw(lm, fr[i], k);
+        kire_fit_solve_frame(T, sk, &fs, &S->W[(size_t)i * KIRE_J_COUNT], P);
+        double R[3];
+        if (kire_fit_solve_root(lm, fr[i], cam->focal, cam->cx, cam->cy, R)) memcpy(last, R, sizeof last);
+        S->t[i] = lm->time[fr[i]];
+        rx[i] = last[0], ry[i] = last[1], rz[i] = last[2];
+    }
+    /* Depth is the noisiest: smooth it most; x and y follow the image closely. */
+    gauss_smooth(S->t, rz, n, o->root_smooth, tmp);
+    gauss_smooth(S->t, rx, n, o->root_smooth * 0.25, tmp);
+    gauss_smooth(S->t, ry, n, o->root_smooth * 0.25, tmp);
+    for (int i = 0; i < n; i++) S->root[i] = V(rx[i], -ry[i], -rz[i]);
+    S->n = n;
+}
+
+/* The whole-clip solve: targets for every source frame first..last, then IK per frame. */
+static kire_status clip_samples(const kire_landmarks *lm, int first, int last, const kire_skeleton *sk,
+                                const kire_fit_camera *cam, const kire_fit_opts *o, samples *S, kire_fit_info *fi,
+                                kire_error *err)
+{
+    int n = last - first + 1;
+    v3 *T = malloc((size_t)n * KIRE_POSE_N * sizeof *T), P[KIRE_J_COUNT];
+    if (!T) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory solving the clip (%d frames)", n);
+    kire_status st = kire_fit_clip_targets(lm, first, last, cam, o, T, fi, err);
+    if (!st) {
+        kire_frame_solver fs;
+        memset(&fs, 0, sizeof fs);
+        fs.ik = 1;
+        for (int i = 0; i < n; i++) {
+            kire_fit_solve_frame(&T[(size_t)i * KIRE_POSE_N], sk, &fs, &S->W[(size_t)i * KIRE_J_COUNT], P);
+            S->root[i] = P[KIRE_J_HIPS];
+            S->t[i] = lm->time[first + i];
+        }
+        S->n = n;
+    }
+    free(T);
+    return st;
+}
+
+/* Output frame k at time t0 + k / fps from the samples (slerp between the two nearest; held at the ends). */
+static void resample(const samples *S, double t0, double fps, kire_motion *out)
+{
+    const int J = KIRE_J_COUNT;
+    int seg = 0, n = S->n;
+    for (int k = 0; k < out->n_frames; k++) {
+        double t = t0 + k / fps;
+        while (seg + 1 < n - 1 && S->t[seg + 1] <= t) seg++;
+        int i0 = seg, i1 = seg + 1 < n ? seg + 1 : seg;
+        double a = (i1 == i0 || S->t[i1] <= S->t[i0]) ? 0 : (t - S->t[i0]) / (S->t[i1] - S->t[i0]);
+        a = a < 0 ? 0 : (a > 1 ? 1 : a);
+        for (int j = 0; j < J; j++) {
+            m3 L0, L1;
+            int p = kire_fit_parent[j];
+            if (p < 0) {
+                L0 = S->W[(size_t)i0 * J];
+                L1 = S->W[(size_t)i1 * J];
+            } else {
+                m3 P0 = mt(&S->W[(size_t)i0 * J + p]), P1 = mt(&S->W[(size_t)i1 * J + p]);
+                L0 = mm(&P0, &S->W[(size_t)i0 * J + j]);
+                L1 = mm(&P1, &S->W[(size_t)i1 * J + j]);
+            }
+            float q0[4], q1[4];
+            kire_quat_from_matrix(L0.m, q0);
+            kire_quat_from_matrix(L1.m, q1);
+            kire_quat_slerp(q0, q1, (float)a, &out->local_rot[((size_t)k * J + j) * 4]);
+        }
+        v3 r = lerp3(S->root[i0], S->root[i1], a);
+        float *root = &out->local_pos[(size_t)k * J * 3];
+        root[0] = (float)r.x, root[1] = (float)r.y, root[2] = (float)r.z;
+    }
+    /* Keep quaternion signs continuous (for later interpolation). */
+    for (int j = 0; j < J; j++)
+        for (int k = 1; k < out->n_frames; k++) {
+            float *q = &out->local_rot[((size_t)k * J + j) * 4], *qp = &out->local_rot[((size_t)(k - 1) * J + j) * 4];
+            if (q[0] * qp[0] + q[1] * qp[1] + q[2] * qp[2] + q[3] * qp[3] < 0)
+                for (int c = 0; c < 4; c++) q[c] = -q[c];
+        }
+}
+
+/* Kire 0.1's floor: a low percentile of the ankles' height over their heels. */
+static kire_status ankle_floor(const kire_motion *m, const bones *b, double *floor_y, kire_error *err)
+{
+    const int J = KIRE_J_COUNT;
+    int nout = m->n_frames;
+    float *wp = malloc((size_t)nout * J * 3 * sizeof(float));
+    double *low = malloc((size_t)nout * sizeof *low);
+    if (!wp || !low) {
+        free(wp);
+        free(low);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    }
+    kire_motion_fk(m, wp, NULL);
+    for (int k = 0; k < nout; k++) {
+        double lo = 1e30;
+        static const int feet[2] = {KIRE_J_LFOOT, KIRE_J_RFOOT};
+        for (int s2 = 0; s2 < 2; s2++) lo = fmin(lo, wp[((size_t)k * J + feet[s2]) * 3 + 1] - b->ankle_height);
+        low[k] = lo;
+    }
+    qsort(low, (size_t)nout, sizeof *low, cmpd);
+    *floor_y = low[(nout * 3) / 10]; /* most frames stand: a low percentile of the lowest point */
+    free(wp);
+    free(low);
+    return KIRE_OK;
+}
+
+/* World origin on the floor under the first frame's hips; travel; the camera's place. */
+static void place_origin(kire_motion *out, const kire_fit_opts *o, double floor_y, double cam_y, kire_fit_info *fi)
+{
+    const int J = KIRE_J_COUNT;
+    double x0 = o->root_motion ? out->local_pos[0] : 0, z0 = o->root_motion ? out->local_pos[2] : 0;
+    double travel = 0;
+    for (int k = 0; k < out->n_frames; k++) {
+        float *root = &out->local_pos[(size_t)k * J * 3];
+        if (o->root_motion) {
+            root[0] -= (float)x0;
+            root[2] -= (float)z0;
+        } else {
+            root[0] = root[2] = 0; /* in place: keep the height, drop the travel */
+        }
+        root[1] -= (float)floor_y;
+        if (k > 0 && o->root_motion) {
+            const float *pr = &out->local_pos[(size_t)(k - 1) * J * 3];
+            travel += hypot(root[0] - pr[0], root[2] - pr[2]);
+        }
+    }
+    fi->cam_pos[0] = (float)-x0;
+    fi->cam_pos[1] = (float)(cam_y - floor_y);
+    fi->cam_pos[2] = (float)-z0;
+    fi->root_travel = travel;
+}
+
 kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts, kire_motion *out,
                             kire_fit_info *info, kire_error *err)
 {
@@ -402,150 +415,57 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
                               lm->n_frames);
     int *fr = malloc((size_t)n * sizeof *fr);
     double *buf = malloc((size_t)(n > 64 ? n : 64) * 8 * sizeof *buf);
-    m3 *W = malloc((size_t)n * KIRE_J_COUNT * sizeof *W);
-    if (!fr || !buf || !W) {
-        free(fr);
-        free(buf);
-        free(W);
-        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory fitting the skeleton");
-    }
     n = 0;
-    for (int f = 0; f < lm->n_frames; f++)
+    for (int f = 0; f < lm->n_frames && fr; f++)
         if (lm->present[f]) fr[n++] = f;
-    fi.first_frame = fr[0];
-    fi.last_frame = fr[n - 1];
+    int first = fr ? fr[0] : 0, last = fr ? fr[n - 1] : 0, ns = o.solver == KIRE_FIT_CLIP ? last - first + 1 : n;
+    samples S = {0, malloc((size_t)ns * sizeof(double)), malloc((size_t)ns * KIRE_J_COUNT * sizeof(m3)),
+                 malloc((size_t)ns * sizeof(v3))};
+    kire_skeleton sk;
+    memset(&sk, 0, sizeof sk);
+    kire_status st = KIRE_OK;
+    if (!fr || !buf || !S.t || !S.W || !S.root) {
+        st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory fitting the skeleton");
+        goto done;
+    }
+    fi.first_frame = first;
+    fi.last_frame = last;
     fi.frames_with_person = n;
+    fi.gap_frames = last - first + 1 - n;
 
     bones b;
     estimate_bones(lm, fr, n, &b, buf);
-    kire_skeleton sk;
-    kire_status st = kire_skeleton_make(&b, &sk, err);
-    if (st) goto done;
-
-    /* Rotations per source frame. */
-    solver_state ss;
-    memset(&ss, 0, sizeof ss);
-    for (int i = 0; i < n; i++) solve_frame(lm, fr[i], &sk, &ss, &W[(size_t)i * KIRE_J_COUNT]);
-
-    /* Root in camera coordinates per source frame, smoothed over time. */
+    if ((st = kire_skeleton_make(&b, &sk, err))) goto done;
     int W_img = lm->width > 0 ? lm->width : 640, H_img = lm->height > 0 ? lm->height : 480;
-    fi.cx = W_img / 2.0;
-    fi.cy = H_img / 2.0;
-    fi.focal_px = (W_img > H_img ? W_img : H_img) / 2.0 / tan(o.fov_deg * M_PI / 360.0);
-    double *tt = buf, *rx = buf + n, *ry = buf + 2 * n, *rz = buf + 3 * n, *tmp = buf + 4 * n;
-    double last[3] = {0, 0, 3};
-    for (int i = 0; i < n; i++) {
-        double T[3];
-        if (solve_root(lm, fr[i], fi.focal_px, fi.cx, fi.cy, T)) {
-            memcpy(last, T, sizeof last);
-        }
-        tt[i] = lm->time[fr[i]];
-        rx[i] = last[0];
-        ry[i] = last[1];
-        rz[i] = last[2];
+    kire_fit_camera cam = {(W_img > H_img ? W_img : H_img) / 2.0 / tan(o.fov_deg * M_PI / 360.0), W_img / 2.0, H_img / 2.0};
+    fi.cx = cam.cx;
+    fi.cy = cam.cy;
+    fi.focal_px = cam.focal;
+    if (o.solver == KIRE_FIT_CLIP) {
+        if ((st = clip_samples(lm, first, last, &sk, &cam, &o, &S, &fi, err))) goto done;
+    } else {
+        per_frame_samples(lm, fr, n, &sk, &cam, &o, &S, buf);
     }
-    /* Depth is the noisiest: smooth it most; x and y follow the image closely. */
-    gauss_smooth(tt, rz, n, o.root_smooth, tmp);
-    gauss_smooth(tt, rx, n, o.root_smooth * 0.25, tmp);
-    gauss_smooth(tt, ry, n, o.root_smooth * 0.25, tmp);
-
-    /* Uniform output frames from the first to the last frame with a person. */
+    /* Uniform output frames: the video's timeline from 0 (or the person's stretch, with trim). */
     double fps = o.fps > 0 ? o.fps : (lm->fps > 0 ? lm->fps : 30);
-    double t0 = tt[0], t1 = tt[n - 1];
+    double t0 = o.trim ? S.t[0] : 0, t1 = o.trim ? S.t[S.n - 1] : fmax(lm->time[lm->n_frames - 1], S.t[S.n - 1]);
+    if (t0 > S.t[0]) t0 = S.t[0];
     int nout = (int)floor((t1 - t0) * fps + 1e-6) + 1;
     if ((st = kire_motion_alloc(out, &sk, nout, 1.0 / fps, err))) goto done;
     fi.start_time = t0;
-    const int J = KIRE_J_COUNT;
-    int seg = 0;
-    for (int k = 0; k < nout; k++) {
-        double t = t0 + k / fps;
-        while (seg + 1 < n - 1 && tt[seg + 1] <= t) seg++;
-        int i0 = seg, i1 = seg + 1 < n ? seg + 1 : seg;
-        double a = (i1 == i0 || tt[i1] <= tt[i0]) ? 0 : (t - tt[i0]) / (tt[i1] - tt[i0]);
-        a = a < 0 ? 0 : (a > 1 ? 1 : a);
-        float q0[J][4], q1[J][4];
-        for (int j = 0; j < J; j++) {
-            m3 L0, L1;
-            int p = kire_parent[j];
-            if (p < 0) {
-                L0 = W[(size_t)i0 * J];
-                L1 = W[(size_t)i1 * J];
-            } else {
-                m3 P0 = mt(&W[(size_t)i0 * J + p]), P1 = mt(&W[(size_t)i1 * J + p]);
-                L0 = mm(&P0, &W[(size_t)i0 * J + j]);
-                L1 = mm(&P1, &W[(size_t)i1 * J + j]);
-            }
-            kire_quat_from_matrix(L0.m, q0[j]);
-            kire_quat_from_matrix(L1.m, q1[j]);
-            kire_quat_slerp(q0[j], q1[j], (float)a, &out->local_rot[((size_t)k * J + j) * 4]);
-        }
-        float *root = &out->local_pos[(size_t)k * J * 3];
-        double cxm = rx[i0] + a * (rx[i1] - rx[i0]), cym = ry[i0] + a * (ry[i1] - ry[i0]), czm = rz[i0] + a * (rz[i1] - rz[i0]);
-        /* camera (x right, y down, z forward) -> world (X right, Y up, Z toward the camera) */
-        root[0] = (float)cxm;
-        root[1] = (float)-cym;
-        root[2] = (float)-czm;
-    }
-    /* Keep quaternion signs continuous (for later interpolation). */
-    for (int j = 0; j < J; j++)
-        for (int k = 1; k < nout; k++) {
-            float *q = &out->local_rot[((size_t)k * J + j) * 4], *qp = &out->local_rot[((size_t)(k - 1) * J + j) * 4];
-            if (q[0] * qp[0] + q[1] * qp[1] + q[2] * qp[2] + q[3] * qp[3] < 0)
-                for (int c = 0; c < 4; c++) q[c] = -q[c];
-        }
-    /* World origin: on the floor under the first frame's hips. */
-    float *wp = malloc((size_t)nout * J * 3 * sizeof(float));
-    double *low = malloc((size_t)nout * sizeof *low);
-    if (!wp || !low) {
-        free(wp);
-        free(low);
-        st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
-        goto done;
-    }
-    kire_motion_fk(out, wp, NULL);
-    for (int k = 0; k < nout; k++) {
-        double m = 1e30;
-        /* The ankle over its heel defines contact (toes tip down with the shoe). */
-        static const int feet[2] = {KIRE_J_LFOOT, KIRE_J_RFOOT};
-        for (int s2 = 0; s2 < 2; s2++) m = fmin(m, wp[((size_t)k * J + feet[s2]) * 3 + 1] - b.ankle_height);
-        low[k] = m;
-    }
-    qsort(low, (size_t)nout, sizeof *low, cmpd);
-    double floor_y = low[(nout * 3) / 10]; /* most frames stand: a low percentile of the lowest point */
-    double x0 = o.root_motion ? out->local_pos[0] : 0, z0 = o.root_motion ? out->local_pos[2] : 0;
-    double travel = 0;
-    for (int k = 0; k < nout; k++) {
-        float *root = &out->local_pos[(size_t)k * J * 3];
-        if (o.root_motion) {
-            root[0] -= (float)x0;
-            root[2] -= (float)z0;
-        }
-        root[1] -= (float)floor_y;
-        if (k > 0 && o.root_motion) {
-            const float *pr = &out->local_pos[(size_t)(k - 1) * J * 3];
-            travel += hypot(root[0] - pr[0], root[2] - pr[2]);
-        }
-    }
-    fi.cam_pos[0] = (float)-x0;
-    fi.cam_pos[1] = (float)-floor_y;
-    fi.cam_pos[2] = (float)-z0;
-    if (!o.root_motion) {
-        /* In place: keep the height, drop the travel; the camera follows the hips. */
-        for (int k = 0; k < nout; k++) {
-            float *root = &out->local_pos[(size_t)k * J * 3];
-            root[0] = 0;
-            root[2] = 0;
-        }
-    }
-    fi.root_travel = travel;
+    resample(&S, t0, fps, out);
+    double floor_y = 0, cam_y = -fi.floor_offset;
+    if (o.solver != KIRE_FIT_CLIP && (st = ankle_floor(out, &b, &floor_y, err))) goto done;
+    if (o.solver != KIRE_FIT_CLIP) cam_y = 0;
+    place_origin(out, &o, floor_y, cam_y, &fi);
     fi.height = b.neck_head * 1.9 + b.torso + b.thigh + b.shin + b.ankle_height;
-    free(wp);
-    free(low);
 done:
     kire_skeleton_free(&sk);
     free(fr);
     free(buf);
-    free(W);
+    free(S.t);
+    free(S.W);
+    free(S.root);
     if (st) kire_motion_free(out);
     else if (info) *info = fi;
     return st;

@@ -22,11 +22,141 @@ void kire_demo_clip_opts_default(kire_demo_clip_opts *o)
     o->height = 480;
 }
 
+void kire_demo_camera_reach(int width, int height, double angle_deg, double reach, kire_camera *cam)
+{
+    /* Far enough for the whole figure in the frame's height, and for the hips' reach. */
+    double tan_v = tan(30 * M_PI / 180) * height / width;
+    double a = angle_deg * M_PI / 180, d = fmax(fmax(3.1, 1.15 / tan_v), 1.7 * reach + 1.0);
+    const double pos[3] = {d * sin(a), 1.05, d * cos(a)}, target[3] = {0, 0.92, 0};
+    kire_camera_look_at(cam, width, height, 60.0, pos, target);
+}
+
+/* The nearest demo camera (same height, angle and aim) that keeps every
+ * frame's hips, 0.45 m either side, inside the picture and no nearer than
+ * the whole figure needs. */
+static void camera_for_path(int width, int height, double angle_deg, const float *wp, int J, int F, kire_camera *cam)
+{
+    double tan_v = tan(30 * M_PI / 180) * height / width, d_min = fmax(3.1, 1.15 / tan_v);
+    for (double d = d_min; d < 40; d += 0.1) {
+        double a = angle_deg * M_PI / 180;
+        const double pos[3] = {d * sin(a), 1.05, d * cos(a)}, target[3] = {0, 0.92, 0};
+        kire_camera_look_at(cam, width, height, 60.0, pos, target);
+        int ok = 1;
+        for (int k = 0; k < F && ok; k++) {
+            const float *h = &wp[(size_t)k * J * 3];
+            for (int e = -1; e <= 1 && ok; e += 2) {
+                double p[3] = {h[0] - pos[0] + e * 0.45 * cam->R[0][0], h[1] - pos[1], h[2] - pos[2] + e * 0.45 * cam->R[0][2]};
+                double x = cam->R[0][0] * p[0] + cam->R[0][1] * p[1] + cam->R[0][2] * p[2];
+                double z = cam->R[2][0] * p[0] + cam->R[2][1] * p[1] + cam->R[2][2] * p[2];
+                ok = z >= d_min - 0.3 && fabs(x) / z < 0.92 * tan(30 * M_PI / 180);
+            }
+        }
+        if (ok) return;
+    }
+}
+
 void kire_demo_camera(int width, int height, double angle_deg, kire_camera *cam)
 {
-    double a = angle_deg * M_PI / 180;
-    const double pos[3] = {3.1 * sin(a), 1.05, 3.1 * cos(a)}, target[3] = {0, 0.92, 0};
-    kire_camera_look_at(cam, width, height, 60.0, pos, target);
+    kire_demo_camera_reach(width, height, angle_deg, 0, cam);
+}
+
+/* Frames [start, start + seconds) of a BVH at about fps (every step-th frame), on Kire's skeleton. */
+static kire_status bvh_motion(const kire_demo_clip_opts *o, kire_motion *out, kire_error *err)
+{
+    kire_motion src, cut;
+    kire_status st = kire_bvh_read(o->motion_bvh, NULL, &src, err);
+    if (st) return st;
+    int step = (int)lround(1.0 / (src.frame_time * o->fps));
+    if (step < 1) step = 1;
+    int f0 = (int)lround(o->motion_start / src.frame_time), avail = (src.n_frames - f0 + step - 1) / step;
+    int n = o->seconds > 0 ? (int)lround(o->seconds / (src.frame_time * step)) : avail;
+    if (n > avail) n = avail;
+    if (f0 < 0 || n < 1) {
+        kire_motion_free(&src);
+        return kire_error_set(err, KIRE_ERR_ARG, "%s has %d frames: --motion-start %g s is past its end", o->motion_bvh,
+                              src.n_frames, o->motion_start);
+    }
+    if ((st = kire_motion_alloc(&cut, &src.skel, n, src.frame_time * step, err))) {
+        kire_motion_free(&src);
+        return st;
+    }
+    const size_t J = (size_t)src.skel.n_joints;
+    for (int k = 0; k < n; k++) {
+        size_t f = (size_t)f0 + (size_t)k * step;
+        memcpy(&cut.local_pos[k * J * 3], &src.local_pos[f * J * 3], J * 3 * sizeof(float));
+        memcpy(&cut.local_rot[k * J * 4], &src.local_rot[f * J * 4], J * 4 * sizeof(float));
+    }
+    kire_motion_free(&src);
+    st = kire_fit_retarget(&cut, out, err);
+    kire_motion_free(&cut);
+    return st;
+}
+
+static int cmpf(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Turns a travelling motion about Y so that its path runs across the
+ * camera's view (along X), as a walk filmed from the side. */
+static void travel_across(kire_motion *m)
+{
+    const int J = m->skel.n_joints, F = m->n_frames;
+    double mx = 0, mz = 0, sxx = 0, szz = 0, sxz = 0;
+    for (int k = 0; k < F; k++) mx += m->local_pos[(size_t)k * J * 3] / F, mz += m->local_pos[(size_t)k * J * 3 + 2] / F;
+    for (int k = 0; k < F; k++) {
+        double x = m->local_pos[(size_t)k * J * 3] - mx, z = m->local_pos[(size_t)k * J * 3 + 2] - mz;
+        sxx += x * x / F, szz += z * z / F, sxz += x * z / F;
+    }
+    if (sxx + szz < 0.5 * 0.5) return; /* in place: keep it facing the camera */
+    double th = 0.5 * atan2(2 * sxz, sxx - szz); /* the path's main direction, from +X toward +Z */
+    float axis[3] = {0, 1, 0}, q[4];
+    kire_quat_from_axis_angle(axis, (float)th, q); /* rotation by +th about Y takes that direction onto +X */
+    for (int k = 0; k < F; k++) {
+        float *r = &m->local_pos[(size_t)k * J * 3], *rq = &m->local_rot[(size_t)k * J * 4], o[3], t[4];
+        kire_quat_rotate(q, r, o);
+        memcpy(r, o, sizeof o);
+        kire_quat_mul(q, rq, t);
+        memcpy(rq, t, sizeof t);
+    }
+}
+
+/* Centres the hips' path over the origin and stands the shoes on the floor;
+ * returns how far the hips stray from the origin (m). */
+static double place_on_floor(kire_motion *m, float *wp, float *wr, float *ep)
+{
+    const int J = m->skel.n_joints, F = m->n_frames;
+    (void)travel_across;
+    kire_motion_fk(m, wp, wr);
+    kire_motion_fk_ends(m, wp, wr, ep);
+    float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f};
+    float *low = malloc((size_t)F * sizeof *low);
+    for (int k = 0; k < F; k++) {
+        const float *h = &wp[(size_t)k * J * 3];
+        for (int c = 0; c < 2; c++) lo[c] = fminf(lo[c], h[2 * c]), hi[c] = fmaxf(hi[c], h[2 * c]);
+        float l = 1e30f;
+        static const int feet[4] = {KIRE_J_LFOOT, KIRE_J_RFOOT, KIRE_J_LTOE, KIRE_J_RTOE};
+        for (int e = 0; e < 4; e++)
+            l = fminf(l, e < 2 ? wp[((size_t)k * J + feet[e]) * 3 + 1] - 0.07f : ep[((size_t)k * J + feet[e]) * 3 + 1] - 0.01f);
+        if (low) low[k] = l;
+    }
+    float floor_off = 0;
+    if (low) { /* a planted heel puts the ankle 7 cm up, a planted toe tip 1 cm */
+        qsort(low, (size_t)F, sizeof *low, cmpf);
+        floor_off = low[F / 20];
+    }
+    free(low);
+    float cx = 0.5f * (lo[0] + hi[0]), cz = 0.5f * (lo[1] + hi[1]);
+    double reach = 0;
+    for (int k = 0; k < F; k++) {
+        float *r = &m->local_pos[(size_t)k * J * 3];
+        r[0] -= cx, r[1] -= floor_off, r[2] -= cz;
+        reach = fmax(reach, hypot(r[0], r[2]));
+    }
+    kire_motion_fk(m, wp, wr);
+    kire_motion_fk_ends(m, wp, wr, ep);
+    return reach;
 }
 
 static kire_status write_truth(const char *path, int overwrite, const kire_camera *cam, const kire_motion *m,
@@ -76,7 +206,10 @@ kire_status kire_render_demo_clip(const char *video_path, const kire_demo_clip_o
     if (o.truth_json && (st = kire_output_check(o.truth_json, o.overwrite, err))) return st;
     if (o.truth_bvh && (st = kire_output_check(o.truth_bvh, o.overwrite, err))) return st;
     kire_motion m;
-    if ((st = kire_demo_motion(o.seconds, o.fps, &m, err))) return st;
+    if (o.motion_bvh) st = bvh_motion(&o, &m, err);
+    else st = kire_demo_motion(o.seconds, o.fps, &m, err);
+    if (st) return st;
+    o.fps = 1.0 / m.frame_time;
     const int J = m.skel.n_joints;
     size_t nfj = (size_t)m.n_frames * J;
     float *wp = malloc(nfj * 3 * sizeof(float)), *wr = malloc(nfj * 4 * sizeof(float)), *ep = malloc(nfj * 3 * sizeof(float));
@@ -87,14 +220,20 @@ kire_status kire_render_demo_clip(const char *video_path, const kire_demo_clip_o
         st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
         goto done;
     }
-    kire_motion_fk(&m, wp, wr);
-    kire_motion_fk_ends(&m, wp, wr, ep);
+    double reach = 0;
+    if (o.motion_bvh) reach = place_on_floor(&m, wp, wr, ep);
+    else {
+        kire_motion_fk(&m, wp, wr);
+        kire_motion_fk_ends(&m, wp, wr, ep);
+    }
     kire_camera cam;
-    kire_demo_camera(o.width, o.height, o.camera_angle_deg, &cam);
+    if (o.motion_bvh) camera_for_path(o.width, o.height, o.camera_angle_deg, wp, J, m.n_frames, &cam);
+    else kire_demo_camera(o.width, o.height, o.camera_angle_deg, &cam);
     if ((st = kire_raster_init(&r, &cam, err))) goto done;
     if ((st = kire_video_writer_open(video_path, o.width, o.height, o.fps, o.overwrite, &w, err))) goto done;
     for (int k = 0; k < m.n_frames; k++) {
-        kire_render_room(&r);
+        if (o.motion_bvh) kire_render_room_sized(&r, fmin(-1.6, -(reach + 0.8)), 2.2 * reach + 4);
+        else kire_render_room(&r);
         kire_render_figure(&r, &m, wp, wr, k);
         if ((st = kire_video_writer_frame(w, &r.img, err))) goto done;
     }

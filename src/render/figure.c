@@ -84,12 +84,12 @@ static void part(kire_raster *r, const float *p, const float *q, double ox, doub
     ellipsoid(r, c, Q, ra, rb, rc, rgb);
 }
 
-void kire_render_room(kire_raster *r)
+static void room(kire_raster *r, int x0, int x1, int z0, int z1, float wall_z, float wall_w)
 {
     kire_raster_clear(r, SKY);
-    /* Floor Y = 0 in tiles (so the near-plane clip stays small) and a back wall at Z = -1.6. */
-    for (int i = -4; i < 4; i++)
-        for (int j = -2; j < 5; j++) {
+    /* Floor Y = 0 in 1 m tiles (so the near-plane clip stays small) and a back wall. */
+    for (int i = x0; i < x1; i++)
+        for (int j = z0; j < z1; j++) {
             float a[3] = {(float)i, 0, (float)j}, b[3] = {(float)i + 1, 0, (float)j}, c[3] = {(float)i + 1, 0, (float)j + 1},
                   d[3] = {(float)i, 0, (float)j + 1};
             float n[3] = {0, 1, 0};
@@ -99,10 +99,18 @@ void kire_render_room(kire_raster *r)
             kire_raster_triangle(r, a, c, b, n, n, n, col);
             kire_raster_triangle(r, a, d, c, n, n, n, col);
         }
-    float w[4][3] = {{-5, 0, -1.6f}, {5, 0, -1.6f}, {5, 3.5f, -1.6f}, {-5, 3.5f, -1.6f}};
+    float w[4][3] = {{-wall_w, 0, wall_z}, {wall_w, 0, wall_z}, {wall_w, 3.5f, wall_z}, {-wall_w, 3.5f, wall_z}};
     float n[3] = {0, 0, 1};
     kire_raster_triangle(r, w[0], w[1], w[2], n, n, n, WALL_C);
     kire_raster_triangle(r, w[0], w[2], w[3], n, n, n, WALL_C);
+}
+
+void kire_render_room(kire_raster *r) { room(r, -4, 4, -2, 5, -1.6f, 5); }
+
+void kire_render_room_sized(kire_raster *r, double wall_z, double extent)
+{
+    int e = (int)ceil(extent);
+    room(r, -e, e, (int)floor(wall_z), e, (float)wall_z, (float)(e + 1));
 }
 
 void kire_render_figure(kire_raster *r, const kire_motion *m, const float *wp, const float *wr, int k)

@@ -104,6 +104,61 @@ static void procrustes(const double (*x)[3], const double (*y)[3], int n, double
         }
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* A low percentile (5 %) of a true ankle's height over the floor: its height when planted. */
+static double standing_height(const kire_track3d *gt, int F, int a)
+{
+    if (!gt->has_floor || F < 1) return 0;
+    double *h = malloc((size_t)F * sizeof *h);
+    if (!h) return 0.07;
+    int m = 0;
+    for (int f = 0; f < F; f++)
+        if (gt->valid[f]) {
+            const float *p = P(gt, f, a);
+            h[m++] = p[0] * gt->up[0] + p[1] * gt->up[1] + p[2] * gt->up[2] - gt->floor_h;
+        }
+    double r = 0.07;
+    if (m) {
+        qsort(h, (size_t)m, sizeof *h, cmp_double);
+        r = h[m / 20];
+    }
+    free(h);
+    return r;
+}
+
+/* Fastest central-difference speed of a wrist relative to the pelvis over frames with valid neighbours. */
+static double peak_speed(const kire_track3d *t, const kire_track3d *other, int F, int j)
+{
+    double best = 0;
+    for (int f = 1; f + 1 < F; f++) {
+        if (!t->valid[f - 1] || !t->valid[f + 1] || !other->valid[f - 1] || !other->valid[f + 1]) continue;
+        double s = 0;
+        for (int c = 0; c < 3; c++) {
+            double d = (P(t, f + 1, j)[c] - P(t, f + 1, 0)[c]) - (P(t, f - 1, j)[c] - P(t, f - 1, 0)[c]);
+            s += d * d;
+        }
+        best = fmax(best, 0.5 * sqrt(s));
+    }
+    return best;
+}
+
+static double hand_peak_ratio(const kire_track3d *pr, const kire_track3d *gt, int F)
+{
+    double r = 0;
+    for (int side = 0; side < 2; side++) {
+        int j = side ? S_RWR : S_LWR;
+        double g = peak_speed(gt, pr, F, j);
+        if (!(g > 0)) return NAN;
+        r += 0.5 * peak_speed(pr, gt, F, j) / g;
+    }
+    return r;
+}
+
 kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, kire_score *o, kire_error *err)
 {
     memset(o, 0, sizeof *o);
@@ -111,6 +166,8 @@ kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, ki
     if (F < 1) return kire_error_set(err, KIRE_ERR_ARG, "nothing to compare");
     double mp = 0, pa = 0, acc = 0, jit = 0, jitg = 0, slide = 0, pen = 0, flo = 0;
     long n = 0, na = 0, nj = 0, ns = 0;
+    double stand[2];
+    for (int side = 0; side < 2; side++) stand[side] = standing_height(gt, F, side ? S_RANK : S_LANK);
     for (int f = 0; f < F; f++) {
         if (!pr->valid[f] || !gt->valid[f]) continue;
         double x[KIRE_SCORE_J][3], y[KIRE_SCORE_J][3], xa[KIRE_SCORE_J][3];
@@ -160,7 +217,7 @@ kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, ki
                 }
                 double vg_up = dg[0] * u[0] + dg[1] * u[1] + dg[2] * u[2];
                 double hg_speed = sqrt(fmax(0, dg[0] * dg[0] + dg[1] * dg[1] + dg[2] * dg[2] - vg_up * vg_up));
-                if (hg > 0.12 || hg_speed > 0.01 * 30 / gt->fps) continue;
+                if (hg > stand[side] + 0.05 || hg_speed > 0.01 * 30 / gt->fps) continue;
                 const double *up = pr->has_floor ? pr->up : gt->up;
                 double vp_up = dp[0] * up[0] + dp[1] * up[1] + dp[2] * up[2];
                 slide += sqrt(fmax(0, dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2] - vp_up * vp_up));
@@ -204,6 +261,7 @@ kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, ki
         if (m) bs += sqrt(s2 / m);
     }
     o->bone_std_mm = 1000 * bs / nb;
+    o->hand_peak_ratio = hand_peak_ratio(pr, gt, F);
     return KIRE_OK;
 }
 

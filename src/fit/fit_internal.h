@@ -1,0 +1,101 @@
+/*
+ * fit_internal.h — what the fit's files share: small double-precision
+ * vector and 3x3 helpers, BlazePose landmark indices, Kire's parents, and
+ * the per-frame pose solver that turns 33 target points (Kire's world axes:
+ * X right, Y up, Z toward the camera; metres) into world joint rotations.
+ */
+#ifndef KIRE_FIT_INTERNAL_H
+#define KIRE_FIT_INTERNAL_H
+
+#include "kire/fit.h"
+
+#include <math.h>
+
+typedef struct { double x, y, z; } v3;
+static inline v3 V(double x, double y, double z) { v3 r = {x, y, z}; return r; }
+static inline v3 add(v3 a, v3 b) { return V(a.x + b.x, a.y + b.y, a.z + b.z); }
+static inline v3 sub(v3 a, v3 b) { return V(a.x - b.x, a.y - b.y, a.z - b.z); }
+static inline v3 mul(v3 a, double s) { return V(a.x * s, a.y * s, a.z * s); }
+static inline double dot(v3 a, v3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+static inline v3 cross(v3 a, v3 b) { return V(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x); }
+static inline double len(v3 a) { return sqrt(dot(a, a)); }
+static inline v3 unit(v3 a)
+{
+    double l = len(a);
+    return l > 1e-12 ? mul(a, 1.0 / l) : V(0, 0, 0);
+}
+static inline v3 mid(v3 a, v3 b) { return mul(add(a, b), 0.5); }
+static inline v3 lerp3(v3 a, v3 b, double w) { return add(a, mul(sub(b, a), w)); }
+
+typedef struct { double m[3][3]; } m3;
+static inline v3 mv(const m3 *R, v3 v)
+{
+    return V(R->m[0][0] * v.x + R->m[0][1] * v.y + R->m[0][2] * v.z, R->m[1][0] * v.x + R->m[1][1] * v.y + R->m[1][2] * v.z,
+             R->m[2][0] * v.x + R->m[2][1] * v.y + R->m[2][2] * v.z);
+}
+static inline m3 mt(const m3 *A)
+{
+    m3 T;
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) T.m[r][c] = A->m[c][r];
+    return T;
+}
+static inline m3 mm(const m3 *A, const m3 *B)
+{
+    m3 C;
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) C.m[r][c] = A->m[r][0] * B->m[0][c] + A->m[r][1] * B->m[1][c] + A->m[r][2] * B->m[2][c];
+    return C;
+}
+
+/* BlazePose landmark indices. */
+enum {
+    BP_NOSE = 0, BP_LEYE = 2, BP_REYE = 5, BP_LEAR = 7, BP_REAR = 8, BP_LSH = 11, BP_RSH = 12, BP_LEL = 13,
+    BP_REL = 14, BP_LWR = 15, BP_RWR = 16, BP_LPINKY = 17, BP_RPINKY = 18, BP_LINDEX = 19, BP_RINDEX = 20,
+    BP_LTHUMB = 21, BP_RTHUMB = 22, BP_LHIP = 23, BP_RHIP = 24, BP_LKNEE = 25, BP_RKNEE = 26, BP_LANK = 27,
+    BP_RANK = 28, BP_LHEEL = 29, BP_RHEEL = 30, BP_LTOE = 31, BP_RTOE = 32
+};
+
+extern const int kire_fit_parent[KIRE_J_COUNT];
+
+/* Rest-pose geometry shared by the skeleton and the solvers. */
+#define KIRE_SPINE_F 0.12
+#define KIRE_CHEST_F 0.33
+#define KIRE_NECK_F 0.55
+#define KIRE_CLAV_IN 0.2 /* clavicle start, as a fraction of half the shoulder width */
+static inline v3 kire_foot_dir0(void) { return unit(V(0, -0.45, 1)); }
+
+/* Rotation taking the rest frame (d0 primary, s0 secondary) onto (d, s). */
+m3 kire_fit_align(v3 d0, v3 s0, v3 d, v3 s);
+
+/* Per-frame pose solver state: the previous frame's twist references. */
+typedef struct kire_frame_solver {
+    int have_prev;
+    int ik;                      /* 1: limbs reach their wrist/ankle targets by two-bone IK */
+    v3 prev_ref[KIRE_J_COUNT];
+} kire_frame_solver;
+
+/* World rotations W[J] and positions P[J] of Kire's skeleton s for one
+ * frame of 33 target points T (world axes, m); the hips are placed at the
+ * midpoint of the hip targets. */
+void kire_fit_solve_frame(const v3 *T, const kire_skeleton *s, kire_frame_solver *st, m3 *W, v3 *P);
+
+/* Local rotations of frame k of m from world rotations W[J]; root position. */
+void kire_fit_store_frame(kire_motion *m, int k, const m3 *W, v3 root);
+
+/* The pinhole camera of the fit (pixels). */
+typedef struct kire_fit_camera {
+    double focal, cx, cy;
+} kire_fit_camera;
+
+/* Camera-frame hip position (x right, y down, z forward; m) of frame f from
+ * its image against its world landmarks; 0 when too few are visible. */
+int kire_fit_solve_root(const kire_landmarks *lm, int f, double focal, double cx, double cy, double T[3]);
+
+/* The whole-clip solve (solve.c): target points T[(f - first) * 33 + k] for
+ * source frames first..last in world axes with the floor at Y = 0; fills
+ * the info's swaps_repaired, contact_frames and floor_offset. */
+kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last, const kire_fit_camera *cam,
+                                  const kire_fit_opts *o, v3 *T, kire_fit_info *fi, kire_error *err);
+
+#endif

@@ -1,0 +1,164 @@
+/*
+ * frame.c — one frame of Kire's skeleton from 33 target points (BlazePose's
+ * landmark set, world axes X right, Y up, Z toward the camera, metres):
+ * the trunk and head aimed from the hip, shoulder, ear and nose targets;
+ * arms and legs by two-bone IK onto the wrist and ankle targets (bone
+ * lengths exact, elbow and knee toward their own targets, knees never
+ * bending backwards); hands from index and pinky, feet from the toes.
+ */
+#include "fit_internal.h"
+
+#include <string.h>
+
+const int kire_fit_parent[KIRE_J_COUNT] = {-1, 0, 1, 2, 3, 2, 5, 6, 7, 2, 9, 10, 11, 0, 13, 14, 15, 0, 17, 18, 19};
+
+m3 kire_fit_align(v3 d0, v3 s0, v3 d, v3 s)
+{
+    v3 a1 = unit(d0), b1 = unit(d);
+    if (len(b1) == 0) b1 = a1;
+    v3 a2 = unit(sub(s0, mul(a1, dot(s0, a1))));
+    v3 b2 = unit(sub(s, mul(b1, dot(s, b1))));
+    if (len(b2) == 0) { /* secondary parallel to primary: any perpendicular */
+        v3 t = fabs(b1.x) < 0.9 ? V(1, 0, 0) : V(0, 1, 0);
+        b2 = unit(sub(t, mul(b1, dot(t, b1))));
+    }
+    v3 a3 = cross(a1, a2), b3 = cross(b1, b2);
+    m3 R;
+    double A[3][3] = {{a1.x, a2.x, a3.x}, {a1.y, a2.y, a3.y}, {a1.z, a2.z, a3.z}};
+    double B[3][3] = {{b1.x, b2.x, b3.x}, {b1.y, b2.y, b3.y}, {b1.z, b2.z, b3.z}};
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) R.m[r][c] = B[r][0] * A[c][0] + B[r][1] * A[c][1] + B[r][2] * A[c][2];
+    return R;
+}
+
+/* Bend-plane normal of a limb, blended toward a fallback when the limb is straight. */
+static v3 bend_normal(v3 a, v3 b, v3 fallback)
+{
+    v3 n = cross(a, b);
+    double sn = len(n) / fmax(len(a) * len(b), 1e-12);
+    double w = (sn - 0.12) / 0.2;
+    w = w < 0 ? 0 : (w > 1 ? 1 : w);
+    v3 r = add(mul(unit(n), w), mul(unit(fallback), 1 - w));
+    return len(r) > 1e-9 ? unit(r) : unit(fallback);
+}
+
+/* Two-bone IK: from root A with bone lengths l1, l2 toward end target E, the
+ * middle joint on the side of hint M. Returns the middle joint; *end gets
+ * the reached end (E itself unless out of reach). */
+static v3 two_bone(v3 A, v3 E, v3 M, double l1, double l2, v3 bend_fallback, v3 *end)
+{
+    v3 d = sub(E, A);
+    double dl = len(d);
+    double lo = fabs(l1 - l2) + 1e-4, hi = (l1 + l2) * 0.9999;
+    v3 u = dl > 1e-9 ? mul(d, 1.0 / dl) : unit(sub(M, A));
+    if (dl < lo) dl = lo;
+    if (dl > hi) dl = hi;
+    *end = add(A, mul(u, dl));
+    v3 h = sub(M, A);
+    v3 perp = sub(h, mul(u, dot(h, u)));
+    if (len(perp) < 1e-3 * (l1 + l2)) perp = cross(bend_fallback, u); /* hint on the line: keep last plane */
+    perp = unit(perp);
+    double a = (l1 * l1 - l2 * l2 + dl * dl) / (2 * dl);
+    double hh = sqrt(fmax(0, l1 * l1 - a * a));
+    return add(A, add(mul(u, a), mul(perp, hh)));
+}
+
+void kire_fit_store_frame(kire_motion *m, int k, const m3 *W, v3 root)
+{
+    const int J = KIRE_J_COUNT;
+    for (int j = 0; j < J; j++) {
+        int p = kire_fit_parent[j];
+        m3 L;
+        if (p < 0) L = W[j];
+        else {
+            m3 Pt = mt(&W[p]);
+            L = mm(&Pt, &W[j]);
+        }
+        kire_quat_from_matrix(L.m, &m->local_rot[((size_t)k * J + j) * 4]);
+    }
+    float *r = &m->local_pos[(size_t)k * J * 3];
+    r[0] = (float)root.x;
+    r[1] = (float)root.y;
+    r[2] = (float)root.z;
+}
+
+static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *st, m3 *W, v3 *P)
+{
+#define OFF(j) V(s->offset[j][0], s->offset[j][1], s->offset[j][2])
+#define CHILD(j, c) (P[c] = add(P[j], mv(&W[j], OFF(c))))
+    v3 chest_fwd = mv(&W[KIRE_J_CHEST], V(0, 0, 1));
+    for (int side = 0; side < 2; side++) {
+        int sh = side ? KIRE_J_RSHOULDER : KIRE_J_LSHOULDER, arm = sh + 1, fore = sh + 2, hand = sh + 3;
+        double sx = side ? -1 : 1;
+        v3 t_sh = T[side ? BP_RSH : BP_LSH], t_el = T[side ? BP_REL : BP_LEL], t_wr = T[side ? BP_RWR : BP_LWR];
+        v3 t_ix = T[side ? BP_RINDEX : BP_LINDEX], t_pk = T[side ? BP_RPINKY : BP_LPINKY];
+        CHILD(KIRE_J_CHEST, sh);
+        W[sh] = kire_fit_align(V(sx, 0, 0), V(0, 0, 1), sub(t_sh, P[sh]), chest_fwd);
+        CHILD(sh, arm);
+        v3 n0 = V(0, -sx, 0); /* elbow hinge axis at rest */
+        v3 fb = st->have_prev ? st->prev_ref[arm] : mv(&W[sh], n0);
+        v3 el = t_el, wr = t_wr;
+        if (st->ik) el = two_bone(P[arm], t_wr, t_el, fabs(OFF(fore).x), fabs(OFF(hand).x), fb, &wr);
+        v3 n = bend_normal(sub(el, P[arm]), sub(wr, el), fb);
+        st->prev_ref[arm] = n;
+        W[arm] = kire_fit_align(V(sx, 0, 0), n0, sub(el, P[arm]), n);
+        CHILD(arm, fore);
+        W[fore] = kire_fit_align(V(sx, 0, 0), n0, sub(wr, P[fore]), n);
+        CHILD(fore, hand);
+        W[hand] = kire_fit_align(V(sx, 0, 0), V(0, 0, 1), sub(mid(t_ix, t_pk), P[hand]), sub(t_ix, t_pk));
+    }
+}
+
+static void solve_legs(const v3 *T, const kire_skeleton *s, kire_frame_solver *st, m3 *W, v3 *P)
+{
+    v3 lateral = mv(&W[KIRE_J_HIPS], V(1, 0, 0));
+    for (int side = 0; side < 2; side++) {
+        int up = side ? KIRE_J_RUPLEG : KIRE_J_LUPLEG, leg = up + 1, foot = up + 2, toe = up + 3;
+        v3 t_kn = T[side ? BP_RKNEE : BP_LKNEE];
+        v3 t_an = T[side ? BP_RANK : BP_LANK], t_toe = T[side ? BP_RTOE : BP_LTOE];
+        CHILD(KIRE_J_HIPS, up);
+        v3 fb = st->have_prev ? st->prev_ref[up] : lateral;
+        v3 kn = t_kn, an = t_an;
+        if (st->ik) {
+            /* Knees never bend backwards: the hint is kept in front of the hip-ankle line. */
+            v3 u = unit(sub(t_an, P[up])), fwd = unit(cross(u, lateral));
+            v3 h = sub(t_kn, P[up]);
+            double bk = dot(h, fwd);
+            if (bk < 0) t_kn = sub(t_kn, mul(fwd, 2 * bk));
+            kn = two_bone(P[up], t_an, t_kn, fabs(OFF(leg).y), fabs(OFF(foot).y), fb, &an);
+        }
+        v3 n = bend_normal(sub(kn, P[up]), sub(an, kn), fb);
+        if (st->ik && dot(n, lateral) < 0) n = mul(n, -1);
+        st->prev_ref[up] = n;
+        W[up] = kire_fit_align(V(0, -1, 0), V(1, 0, 0), sub(kn, P[up]), n);
+        CHILD(up, leg);
+        W[leg] = kire_fit_align(V(0, -1, 0), V(1, 0, 0), sub(an, P[leg]), n);
+        CHILD(leg, foot);
+        W[foot] = kire_fit_align(kire_foot_dir0(), V(1, 0, 0), sub(t_toe, P[foot]), mv(&W[leg], V(1, 0, 0)));
+        CHILD(foot, toe);
+        W[toe] = W[foot];
+    }
+}
+
+void kire_fit_solve_frame(const v3 *T, const kire_skeleton *s, kire_frame_solver *st, m3 *W, v3 *P)
+{
+    v3 lhip = T[BP_LHIP], rhip = T[BP_RHIP], H = mid(lhip, rhip);
+    v3 lsh = T[BP_LSH], rsh = T[BP_RSH], S = mid(lsh, rsh);
+    v3 lear = T[BP_LEAR], rear = T[BP_REAR], HC = mid(lear, rear), nose = T[BP_NOSE];
+    P[KIRE_J_HIPS] = H;
+    W[KIRE_J_HIPS] = kire_fit_align(V(1, 0, 0), V(0, 1, 0), sub(lhip, rhip), sub(S, H));
+    CHILD(KIRE_J_HIPS, KIRE_J_SPINE);
+    v3 lateral = add(unit(sub(lhip, rhip)), unit(sub(lsh, rsh)));
+    W[KIRE_J_SPINE] = kire_fit_align(V(0, 1, 0), V(1, 0, 0), sub(S, P[KIRE_J_SPINE]), lateral);
+    CHILD(KIRE_J_SPINE, KIRE_J_CHEST);
+    W[KIRE_J_CHEST] = kire_fit_align(V(0, 1, 0), V(1, 0, 0), sub(S, P[KIRE_J_CHEST]), sub(lsh, rsh));
+    CHILD(KIRE_J_CHEST, KIRE_J_NECK);
+    W[KIRE_J_NECK] = kire_fit_align(V(0, 1, 0), V(1, 0, 0), sub(HC, P[KIRE_J_NECK]), sub(lear, rear));
+    CHILD(KIRE_J_NECK, KIRE_J_HEAD);
+    W[KIRE_J_HEAD] = kire_fit_align(V(1, 0, 0), V(0, 0, 1), sub(lear, rear), sub(nose, HC));
+    solve_arms(T, s, st, W, P);
+    solve_legs(T, s, st, W, P);
+    st->have_prev = 1;
+}
+#undef OFF
+#undef CHILD

@@ -1,0 +1,503 @@
+/*
+ * solve.c — the whole-clip solve: every frame of the clip at once, from
+ * the tracked landmarks to 33 target points per frame (world axes: X right,
+ * Y up, Z toward the camera; metres), which the per-frame solver
+ * (frame.c) turns into joint rotations with exact bone lengths.
+ *
+ * Stages, in order (each a small function over whole arrays):
+ *  1. camera-frame points: the root of each frame from a pinhole fit of the
+ *     image landmarks against the metric world landmarks, plus the world
+ *     landmarks;
+ *  2. left/right repair: a limb (or the whole body) whose labels swapped
+ *     since the previous frame is swapped back;
+ *  3. the root's depth smoothed hard (it is the noisiest), then each point
+ *     pulled toward its image ray (robust: a landmark far from its 3D
+ *     estimate pulls less) so the skeleton lies on the video;
+ *  4. the root trajectory and the hip-relative points smoothed over the
+ *     whole clip by a banded solve (smooth.c) whose cutoff rises with the
+ *     point's speed: holds lose their tremble, a punch keeps its peak;
+ *  5. the floor from the feet's lowest points; heel and toe contacts with
+ *     hysteresis; planted feet locked where they stand and on the floor,
+ *     the correction eased in and out; no foot below the floor.
+ */
+#include "fit_internal.h"
+#include "smooth.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#define N33 KIRE_POSE_N
+/* BlazePose's heel point is on the back of the heel, above the sole (m). */
+#define KIRE_HEEL_ABOVE_SOLE 0.015
+/* Height (m over the floor) at which a planted heel or toe is let go. */
+#define CONTACT_H_OFF 0.18
+
+static const int swap_pairs[16][2] = {{1, 4}, {2, 5}, {3, 6}, {7, 8}, {9, 10}, {11, 12}, {13, 14}, {15, 16},
+                                      {17, 18}, {19, 20}, {21, 22}, {23, 24}, {25, 26}, {27, 28}, {29, 30}, {31, 32}};
+/* Limb groups that swap on their own, as ranges of swap_pairs. */
+static const int limb_group[3][2] = {{6, 11}, {12, 16}, {0, 16}}; /* arms, legs, whole body */
+
+typedef struct clip {
+    int n;                 /* source frames first..last */
+    double fps;
+    const uint8_t *present;
+    v3 *P;                 /* [n][33] points (camera axes, then world axes) */
+    float (*px)[2];        /* [n][33] image landmarks (px) */
+    float *vis;            /* [n][33] visibility */
+} clip;
+
+static void swap_labels(clip *c, int i, int group)
+{
+    for (int p = limb_group[group][0]; p < limb_group[group][1]; p++) {
+        int a = i * N33 + swap_pairs[p][0], b = i * N33 + swap_pairs[p][1];
+        v3 t = c->P[a];
+        c->P[a] = c->P[b], c->P[b] = t;
+        float u0 = c->px[a][0], u1 = c->px[a][1], vv = c->vis[a];
+        c->px[a][0] = c->px[b][0], c->px[a][1] = c->px[b][1], c->vis[a] = c->vis[b];
+        c->px[b][0] = u0, c->px[b][1] = u1, c->vis[b] = vv;
+    }
+}
+
+static int cmpd(const void *a, const void *b);
+
+/* Hip-relative point k of frame i. */
+static v3 rel_point(const clip *c, int i, int k)
+{
+    return sub(c->P[i * N33 + k], mid(c->P[i * N33 + BP_LHIP], c->P[i * N33 + BP_RHIP]));
+}
+
+/* The median, over the present frames within h of i (i itself left out),
+ * of each hip-relative point of a group: what the labels say around i. */
+static void group_reference(const clip *c, int i, int h, int group, v3 *ref, double *buf)
+{
+    int lo = i - h < 0 ? 0 : i - h, hi = i + h >= c->n ? c->n - 1 : i + h, r = 0;
+    for (int p = limb_group[group][0]; p < limb_group[group][1]; p++)
+        for (int side = 0; side < 2; side++, r++) {
+            int k = swap_pairs[p][side];
+            double *v[3] = {buf, buf + 2 * h + 1, buf + 4 * h + 2};
+            int m = 0;
+            for (int j = lo; j <= hi; j++) {
+                if (j == i || !c->present[j]) continue;
+                v3 q = rel_point(c, j, k);
+                v[0][m] = q.x, v[1][m] = q.y, v[2][m] = q.z;
+                m++;
+            }
+            for (int d = 0; d < 3; d++) qsort(v[d], (size_t)m, sizeof(double), cmpd);
+            ref[r] = m ? V(v[0][m / 2], v[1][m / 2], v[2][m / 2]) : rel_point(c, i, k);
+        }
+}
+
+/* Squared distance of a group's points from the reference, kept or swapped. */
+static double group_cost(const clip *c, int i, const v3 *ref, int group, int swapped)
+{
+    double s = 0;
+    int r = 0;
+    for (int p = limb_group[group][0]; p < limb_group[group][1]; p++)
+        for (int side = 0; side < 2; side++, r++) {
+            int k = swap_pairs[p][swapped ? 1 - side : side];
+            v3 d = sub(rel_point(c, i, k), ref[r]);
+            s += dot(d, d);
+        }
+    return s;
+}
+
+/* Stage 2. A frame whose labels disagree with the frames around it (the
+ * median of 0.2 s either side) and agree once swapped is swapped back:
+ * the whole body first (a front/back flip), then legs, then arms. Runs of
+ * swapped frames shorter than the window are caught; returns the frames
+ * repaired. */
+static int repair_swaps(clip *c, double *buf)
+{
+    int h = (int)lround(0.2 * c->fps), repaired = 0;
+    if (h < 2) h = 2;
+    uint8_t *fix = malloc((size_t)c->n);
+    v3 ref[32];
+    if (!fix) return 0;
+    for (int g = 2; g >= 0; g--) {
+        int np = 2 * (limb_group[g][1] - limb_group[g][0]);
+        for (int i = 0; i < c->n; i++) {
+            fix[i] = 0;
+            if (!c->present[i]) continue;
+            group_reference(c, i, h, g, ref, buf);
+            double keep = group_cost(c, i, ref, g, 0), swp = group_cost(c, i, ref, g, 1);
+            fix[i] = swp < 0.25 * keep && keep > np * 0.05 * 0.05;
+        }
+        for (int i = 0; i < c->n; i++)
+            if (fix[i]) swap_labels(c, i, g), repaired++;
+    }
+    free(fix);
+    return repaired;
+}
+
+/* Stage 3b: each point toward the closest point of its image ray (camera axes). */
+static void pull_to_rays(clip *c, double focal, double cx, double cy, double weight)
+{
+    if (weight <= 0) return;
+    for (int i = 0; i < c->n; i++) {
+        if (!c->present[i]) continue;
+        for (int k = 0; k < N33; k++) {
+            v3 *p = &c->P[i * N33 + k];
+            v3 d = V((c->px[i * N33 + k][0] - cx) / focal, (c->px[i * N33 + k][1] - cy) / focal, 1);
+            v3 q = mul(d, dot(*p, d) / dot(d, d));
+            double e = len(sub(q, *p));
+            double w = weight * c->vis[i * N33 + k] / (1 + (e / 0.08) * (e / 0.08));
+            *p = lerp3(*p, q, w);
+        }
+    }
+}
+
+/* Per-sample lambda from a speed (m/s): cutoff from lo_hz at rest to hi_hz at v_ref and beyond. */
+static void adaptive_lambda(const double *speed, int n, const kire_fit_opts *o, double fps, double *lambda)
+{
+    for (int i = 0; i < n; i++) {
+        double a = speed[i] / o->smooth_speed;
+        a = a > 1 ? 1 : a;
+        lambda[i] = kire_smooth_lambda(o->smooth_min_hz + a * (o->smooth_max_hz - o->smooth_min_hz), fps);
+    }
+}
+
+/* Speed (m/s) of a 3-D track by central differences. */
+static void track_speed(double *const x[3], int n, double fps, double *speed)
+{
+    for (int i = 0; i < n; i++) {
+        int a = i > 0 ? i - 1 : i, b = i + 1 < n ? i + 1 : i;
+        double dx = x[0][b] - x[0][a], dy = x[1][b] - x[1][a], dz = x[2][b] - x[2][a];
+        speed[i] = b > a ? sqrt(dx * dx + dy * dy + dz * dz) * fps / (b - a) : 0;
+    }
+}
+
+/* Smooths a 3-D track (n samples, stride in v3s) in place: a first pass at
+ * the highest cutoff gives the speed, the second uses the adaptive cutoff. */
+static void smooth_track(v3 *track, size_t stride, const double *w, int n, const kire_fit_opts *o, double fps,
+                         double *buf)
+{
+    double *y[3] = {buf, buf + n, buf + 2 * (size_t)n}, *x[3] = {buf + 3 * (size_t)n, buf + 4 * (size_t)n, buf + 5 * (size_t)n};
+    double *speed = buf + 6 * (size_t)n, *lambda = buf + 7 * (size_t)n, *work = buf + 8 * (size_t)n;
+    for (int i = 0; i < n; i++) {
+        y[0][i] = track[i * stride].x;
+        y[1][i] = track[i * stride].y;
+        y[2][i] = track[i * stride].z;
+    }
+    double l0 = kire_smooth_lambda(0.5 * o->smooth_max_hz, fps);
+    for (int i = 0; i < n; i++) lambda[i] = l0;
+    kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0.05, 0, 2, x, work);
+    track_speed(x, n, fps, speed);
+    adaptive_lambda(speed, n, o, fps, lambda);
+    kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0.05, o->accel_knee / (fps * fps), 3, x, work);
+    for (int i = 0; i < n; i++) track[i * stride] = V(x[0][i], x[1][i], x[2][i]);
+}
+
+/* Stage 4 (world axes): root = hip midpoint, smoothed; points relative to it, smoothed. */
+static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
+{
+    int n = c->n;
+    v3 *root = malloc((size_t)n * sizeof *root), *rel = malloc((size_t)n * sizeof *rel), *hip = malloc((size_t)n * sizeof *hip);
+    double *w = buf + 14 * (size_t)n;
+    if (!root || !rel || !hip) goto done;
+    for (int i = 0; i < n; i++) hip[i] = root[i] = mid(c->P[i * N33 + BP_LHIP], c->P[i * N33 + BP_RHIP]);
+    for (int i = 0; i < n; i++) w[i] = c->present[i] ? 1 : 0;
+    smooth_track(root, 1, w, n, o, c->fps, buf);
+    for (int k = 0; k < N33; k++) {
+        for (int i = 0; i < n; i++) {
+            rel[i] = sub(c->P[i * N33 + k], hip[i]);
+            w[i] = c->present[i] ? 0.2 + 0.8 * c->vis[i * N33 + k] : 0;
+        }
+        smooth_track(rel, 1, w, n, o, c->fps, buf);
+        for (int i = 0; i < n; i++) c->P[i * N33 + k] = rel[i];
+    }
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(c->P[i * N33 + k], root[i]);
+done:
+    free(root);
+    free(rel);
+    free(hip);
+}
+
+static int cmpd(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* A low percentile of each frame's lowest of two points (Y). */
+static double low_percentile(const clip *c, int a, int b, double *buf)
+{
+    int m = 0;
+    for (int i = 0; i < c->n; i++)
+        if (c->present[i]) buf[m++] = fmin(c->P[i * N33 + a].y, c->P[i * N33 + b].y);
+    if (!m) return 0;
+    qsort(buf, (size_t)m, sizeof *buf, cmpd);
+    return buf[(m * 15) / 100];
+}
+
+/* The floor (Y) under the heels. BlazePose puts the toe tips of a flat,
+ * planted foot several centimetres below the heels; the toes are raised by
+ * that clip-wide offset (at most 10 cm) so a planted foot lies flat. */
+static double find_floor(clip *c, double *buf)
+{
+    double heel = low_percentile(c, BP_LHEEL, BP_RHEEL, buf), toe = low_percentile(c, BP_LTOE, BP_RTOE, buf);
+    double lift = fmin(fmax(heel - toe, 0), 0.10);
+    for (int i = 0; i < c->n; i++) {
+        c->P[i * N33 + BP_LTOE].y += lift;
+        c->P[i * N33 + BP_RTOE].y += lift;
+    }
+    return heel - KIRE_HEEL_ABOVE_SOLE;
+}
+
+/* Speed of point k in the image, in body heights per second: a planted
+ * foot stands still in the picture whatever the depth estimate says.
+ * Pixels averaged over 5 frames first; body height from the torso (px). */
+static void image_speed(const clip *c, int k, double body_px, double *v)
+{
+    for (int i = 0; i < c->n; i++) {
+        double p[2][2] = {{0, 0}, {0, 0}};
+        int m[2] = {0, 0};
+        for (int e = 0; e < 2; e++) {
+            int centre = e ? i + 1 : i - 1;
+            for (int j = centre - 2; j <= centre + 2; j++) {
+                if (j < 0 || j >= c->n || !c->present[j]) continue;
+                p[e][0] += c->px[j * N33 + k][0], p[e][1] += c->px[j * N33 + k][1], m[e]++;
+            }
+        }
+        v[i] = m[0] && m[1] ? hypot(p[1][0] / m[1] - p[0][0] / m[0], p[1][1] / m[1] - p[0][1] / m[0]) * c->fps / 2 / body_px : 1e9;
+    }
+}
+
+/* The person's height in pixels: 3.3 torso lengths (median over the clip). */
+static double body_pixels(const clip *c, double *buf)
+{
+    int m = 0;
+    for (int i = 0; i < c->n; i++) {
+        if (!c->present[i]) continue;
+        const float *ls = c->px[i * N33 + BP_LSH], *rs = c->px[i * N33 + BP_RSH], *lh = c->px[i * N33 + BP_LHIP], *rh = c->px[i * N33 + BP_RHIP];
+        buf[m++] = hypot(0.5 * (ls[0] + rs[0] - lh[0] - rh[0]), 0.5 * (ls[1] + rs[1] - lh[1] - rh[1]));
+    }
+    if (!m) return 100;
+    qsort(buf, (size_t)m, sizeof *buf, cmpd);
+    return fmax(3.3 * buf[m / 2], 10);
+}
+
+/* Contact of one point (heel or toe) per frame, with hysteresis: low
+ * (height over the floor) and still (in the world, or in the picture);
+ * runs shorter than 0.1 s dropped. */
+static void detect_contact(const clip *c, int k, double floor_y, double body_px, uint8_t *on, double *vimg)
+{
+    /* Heights in m over the floor, world speeds in m/s, image speeds in body heights per second;
+     * monocular heights and depths are rough, so height only gates and either stillness counts. */
+    const double h_on = 0.12, h_off = CONTACT_H_OFF, v_on = 0.6, v_off = 1.2, vi_on = 0.5, vi_off = 0.9, min_run = 0.1;
+    image_speed(c, k, body_px, vimg);
+    int state = 0;
+    for (int i = 0; i < c->n; i++) {
+        int a = i > 0 ? i - 1 : i, b = i + 1 < c->n ? i + 1 : i;
+        v3 d = sub(c->P[b * N33 + k], c->P[a * N33 + k]), p = c->P[i * N33 + k];
+        double v = b > a ? hypot(d.x, d.z) * c->fps / (b - a) : 0, h = p.y - floor_y;
+        if (state) state = !(h > h_off || (v > v_off && vimg[i] > vi_off));
+        else state = h < h_on && (v < v_on || vimg[i] < vi_on);
+        on[i] = (uint8_t)state;
+    }
+    for (int i = 0; i < c->n;) {
+        if (!on[i]) { i++; continue; }
+        int j = i;
+        while (j < c->n && on[j]) j++;
+        if ((j - i) < min_run * c->fps) memset(on + i, 0, (size_t)(j - i));
+        i = j;
+    }
+}
+
+static double clamp01(double x) { return x < 0 ? 0 : (x > 1 ? 1 : x); }
+
+/* Correction that locks point k where on[] (anchor: its mean position over
+ * each run, on the floor), eased out over `ramp` frames; its strength (0..1)
+ * in wt, to be multiplied in. The lock lets go gradually as the point rises
+ * above the run's mean height (from 4 to 10 cm), so a foot that starts to
+ * lift is released without a pop. */
+static void contact_correction(const clip *c, int k, const uint8_t *on, double floor_y, int ramp, v3 *corr, double *wt)
+{
+    for (int i = 0; i < c->n; i++) corr[i] = V(0, 0, 0), wt[i] = 0;
+    for (int i = 0; i < c->n;) {
+        if (!on[i]) { i++; continue; }
+        int j = i;
+        v3 s = V(0, 0, 0);
+        while (j < c->n && on[j]) s = add(s, c->P[j * N33 + k]), j++;
+        v3 anchor = mul(s, 1.0 / (j - i));
+        double h_run = anchor.y;
+        anchor.y = floor_y + KIRE_HEEL_ABOVE_SOLE;
+        for (int f = i; f < j; f++) {
+            v3 d = sub(anchor, c->P[f * N33 + k]);
+            double w = clamp01((0.10 - (c->P[f * N33 + k].y - h_run)) / 0.06);
+            corr[f] = d, wt[f] = w;
+        }
+        for (int r = 1; r <= ramp; r++) {
+            double u = 1 - (double)r / (ramp + 1), w = u * u * (3 - 2 * u);
+            int fs[2] = {i - r, j - 1 + r};
+            v3 cb[2] = {corr[i], corr[j - 1]};
+            double wb[2] = {wt[i], wt[j - 1]};
+            for (int e = 0; e < 2; e++)
+                if (fs[e] >= 0 && fs[e] < c->n && w * wb[e] > wt[fs[e]]) corr[fs[e]] = cb[e], wt[fs[e]] = w * wb[e];
+        }
+        i = j;
+    }
+}
+
+/* One foot's corrections from its heel and toe contacts: `back` for the
+ * ankle and heel, `front` for the toe; weight = the stronger contact's. */
+static void foot_correction(const clip *c, int side, const uint8_t *on_heel, const uint8_t *on_toe, int ramp, v3 *back,
+                            v3 *front, double *weight, v3 *tmp, double *wtmp)
+{
+    int n = c->n, heel = side ? BP_RHEEL : BP_LHEEL, toe = side ? BP_RTOE : BP_LTOE;
+    v3 *ch = tmp, *ct = tmp + n;
+    double *wh = wtmp, *wt = wtmp + n;
+    contact_correction(c, heel, on_heel, 0, ramp, ch, wh);
+    contact_correction(c, toe, on_toe, 0, ramp, ct, wt);
+    for (int i = 0; i < n; i++) {
+        double a = wh[i], b = wt[i], m = fmax(a, b);
+        weight[i] = m;
+        back[i] = front[i] = V(0, 0, 0);
+        if (m <= 0) continue;
+        back[i] = mul(add(mul(ch[i], a), mul(ct[i], 0.3 * b)), m / (a + 0.3 * b));
+        front[i] = mul(add(mul(ch[i], 0.3 * a), mul(ct[i], b)), m / (0.3 * a + b));
+    }
+}
+
+/* Moves every point of each frame by r (world). */
+static void shift_frames(clip *c, const v3 *r)
+{
+    for (int i = 0; i < c->n; i++)
+        for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(c->P[i * N33 + k], r[i]);
+}
+
+/* The body follows its planted feet: the contact corrections, averaged
+ * over the feet in contact and smoothed (3 Hz), move the whole body along
+ * the camera's ray through the hips (so it stays where the video shows
+ * it, only nearer or farther): the pose relative to the hips is kept and
+ * the root's depth takes up the skating. cam: the camera centre (world). */
+static void root_from_contacts(clip *c, const v3 *back, const double *weight, v3 cam, double *buf)
+{
+    int n = c->n;
+    double *y[3] = {buf, buf + n, buf + 2 * (size_t)n}, *x[3] = {buf + 3 * (size_t)n, buf + 4 * (size_t)n, buf + 5 * (size_t)n};
+    double *w = buf + 6 * (size_t)n, *lambda = buf + 7 * (size_t)n, *work = buf + 8 * (size_t)n;
+    double l = kire_smooth_lambda(3.0, c->fps);
+    for (int i = 0; i < n; i++) {
+        double wl = weight[i], wr = weight[n + i], sw = wl + wr;
+        v3 m = sw > 0 ? mul(add(mul(back[i], wl), mul(back[n + i], wr)), 1.0 / sw) : V(0, 0, 0);
+        y[0][i] = m.x, y[1][i] = m.y, y[2][i] = m.z;
+        w[i] = sw > 0 ? fmax(wl, wr) : 0.01; /* between contacts: bridged, drawn weakly back to no shift */
+        lambda[i] = l;
+    }
+    kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0, 0, 0, x, work);
+    v3 *r = (v3 *)(buf + 13 * (size_t)n); /* 3n doubles */
+    for (int i = 0; i < n; i++) {
+        v3 ray = unit(sub(mid(c->P[i * N33 + BP_LHIP], c->P[i * N33 + BP_RHIP]), cam));
+        r[i] = mul(ray, dot(V(x[0][i], x[1][i], x[2][i]), ray));
+    }
+    shift_frames(c, r);
+}
+
+/* Stage 5: contacts, the body moved onto its planted feet, the feet locked
+ * and kept above the floor (Y = 0); returns the frames with a planted heel. */
+static int plant_feet(clip *c, v3 cam, double *buf)
+{
+    int n = c->n, ramp = (int)lround(0.1 * c->fps), frames = 0;
+    uint8_t *on = malloc((size_t)n * 4);
+    v3 *cor = malloc((size_t)n * 6 * sizeof *cor);
+    double *wt = malloc((size_t)n * 4 * sizeof *wt);
+    if (!on || !cor || !wt) goto done;
+    v3 *back = cor, *front = cor + 2 * n, *tmp = cor + 4 * n;
+    double *weight = wt, *wtmp = wt + 2 * n;
+    double body_px = body_pixels(c, buf);
+    for (int side = 0; side < 2; side++) {
+        detect_contact(c, side ? BP_RHEEL : BP_LHEEL, 0, body_px, on + (2 * side) * n, buf);
+        detect_contact(c, side ? BP_RTOE : BP_LTOE, 0, body_px, on + (2 * side + 1) * n, buf);
+        for (int i = 0; i < n; i++) frames += on[2 * side * n + i];
+    }
+    for (int pass = 0; pass < 2; pass++) {
+        for (int side = 0; side < 2; side++)
+            foot_correction(c, side, on + 2 * side * n, on + (2 * side + 1) * n, ramp, back + side * n, front + side * n,
+                            weight + side * n, tmp, wtmp);
+        if (pass == 0) {
+            root_from_contacts(c, back, weight, cam, buf);
+            continue;
+        }
+        for (int side = 0; side < 2; side++) {
+            int heel = side ? BP_RHEEL : BP_LHEEL, toe = side ? BP_RTOE : BP_LTOE, ank = side ? BP_RANK : BP_LANK;
+            for (int i = 0; i < n; i++) {
+                c->P[i * N33 + ank] = add(c->P[i * N33 + ank], back[side * n + i]);
+                c->P[i * N33 + heel] = add(c->P[i * N33 + heel], back[side * n + i]);
+                c->P[i * N33 + toe] = add(c->P[i * N33 + toe], front[side * n + i]);
+            }
+        }
+    }
+    for (int side = 0; side < 2; side++) { /* never below the floor */
+        int heel = side ? BP_RHEEL : BP_LHEEL, toe = side ? BP_RTOE : BP_LTOE, ank = side ? BP_RANK : BP_LANK;
+        for (int i = 0; i < n; i++) {
+            double lo = fmin(c->P[i * N33 + heel].y, c->P[i * N33 + toe].y) - KIRE_HEEL_ABOVE_SOLE;
+            if (lo < 0)
+                for (int p = 0; p < 3; p++) c->P[i * N33 + (p == 0 ? heel : p == 1 ? toe : ank)].y -= lo;
+        }
+    }
+done:
+    free(on);
+    free(cor);
+    free(wt);
+    return frames;
+}
+
+kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last, const kire_fit_camera *cam,
+                                  const kire_fit_opts *o, v3 *T, kire_fit_info *fi, kire_error *err)
+{
+    int n = last - first + 1;
+    clip c = {n, lm->fps > 0 ? lm->fps : 30, lm->present + first, T, NULL, NULL};
+    c.px = malloc((size_t)n * N33 * sizeof *c.px);
+    c.vis = malloc((size_t)n * N33 * sizeof *c.vis);
+    double *buf = malloc((size_t)(n > 64 ? n : 64) * 16 * sizeof *buf);
+    v3 *root = malloc((size_t)n * sizeof *root);
+    if (!c.px || !c.vis || !buf || !root) {
+        free(c.px), free(c.vis), free(buf), free(root);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory solving the clip (%d frames)", n);
+    }
+    /* Stage 1: camera-frame points. */
+    double last_T[3] = {0, 0, 3}, *w = buf + 13 * (size_t)n;
+    for (int i = 0; i < n; i++) {
+        int f = first + i;
+        double R[3];
+        w[i] = 0;
+        if (lm->present[f] && kire_fit_solve_root(lm, f, cam->focal, cam->cx, cam->cy, R)) {
+            memcpy(last_T, R, sizeof last_T);
+            w[i] = 1;
+        }
+        root[i] = V(last_T[0], last_T[1], last_T[2]);
+        for (int k = 0; k < N33; k++) {
+            const float *im = &lm->image[((size_t)f * N33 + k) * 5], *wl = &lm->world[((size_t)f * N33 + k) * 3];
+            c.px[i * N33 + k][0] = im[0];
+            c.px[i * N33 + k][1] = im[1];
+            c.vis[i * N33 + k] = lm->present[f] ? im[3] : 0;
+            T[i * N33 + k] = lm->present[f] ? V(wl[0], wl[1], wl[2]) : V(0, 0, 0);
+        }
+    }
+    /* Stage 2 on hip-relative points (the root is not smoothed yet). */
+    fi->swaps_repaired = repair_swaps(&c, buf);
+    /* Stage 3: root depth smoothed hard, x and y lightly, then the pull to the rays. */
+    {
+        double *y[3] = {buf, buf + n, buf + 2 * (size_t)n}, *x[3] = {buf + 3 * (size_t)n, buf + 4 * (size_t)n, buf + 5 * (size_t)n};
+        double *lambda = buf + 6 * (size_t)n, *work = buf + 7 * (size_t)n;
+        for (int i = 0; i < n; i++) y[0][i] = root[i].x, y[1][i] = root[i].y, y[2][i] = root[i].z;
+        for (int d = 0; d < 3; d++) {
+            double l = kire_smooth_lambda(d == 2 ? o->root_depth_hz : o->smooth_max_hz, c.fps);
+            for (int i = 0; i < n; i++) lambda[i] = l;
+            kire_smooth_robust((const double *const *)&y[d], 1, w, lambda, n, d == 2 ? 0.3 : 0.05, 0, 2, &x[d], work);
+        }
+        for (int i = 0; i < n; i++)
+            for (int k = 0; k < N33; k++) T[i * N33 + k] = add(T[i * N33 + k], V(x[0][i], x[1][i], x[2][i]));
+    }
+    pull_to_rays(&c, cam->focal, cam->cx, cam->cy, o->reproj_weight);
+    /* Camera axes (x right, y down, z forward) -> world (X right, Y up, Z toward the camera). */
+    for (size_t i = 0; i < (size_t)n * N33; i++) T[i] = V(T[i].x, -T[i].y, -T[i].z);
+    smooth_clip(&c, o, buf);
+    /* Stage 5. */
+    double floor_y = find_floor(&c, buf);
+    for (size_t i = 0; i < (size_t)n * N33; i++) T[i].y -= floor_y;
+    fi->floor_offset = floor_y;
+    fi->contact_frames = o->contacts ? plant_feet(&c, V(0, -floor_y, 0), buf) : 0;
+    free(c.px), free(c.vis), free(buf), free(root);
+    return KIRE_OK;
+}

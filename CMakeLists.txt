@@ -54,6 +54,9 @@ target_link_libraries(kire_bench PRIVATE kire)
 target_include_directories(kire_bench PRIVATE src)
 target_compile_definitions(kire_bench PRIVATE KIRE_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
 
+add_executable(kire_bench_solve bench/bench_solve.c)
+target_link_libraries(kire_bench_solve PRIVATE kire)
+
 add_executable(kire_bench_emphasis bench/bench_emphasis.c)
 target_link_libraries(kire_bench_emphasis PRIVATE kire)
 target_compile_definitions(kire_bench_emphasis PRIVATE KIRE_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")

@@ -4,7 +4,7 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: all setup build demo test bench bench-truth asan clean
+.PHONY: all setup setup-tests build demo test bench bench-truth asan clean
 
 all: build
 
@@ -18,13 +18,18 @@ build: setup
 demo: build
 	@scripts/demo.sh $(BUILD)
 
-test: build
+setup-tests:
+	@scripts/setup.sh --tests
+
+test: build setup-tests
 	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
 bench: build
 	@$(BUILD)/kire_bench
 	@echo
 	@$(BUILD)/kire_bench_emphasis
+	@echo
+	@$(BUILD)/kire_bench_solve
 	@echo
 	@bench/bench_convert.sh $(BUILD)
 

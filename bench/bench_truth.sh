@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # bench_truth.sh — Kire against ground truth, baselines side by side.
 # Clips: Kire's demo figure rendered from the front and from 35 degrees to the
-# side, and the rigged glTF characters of ../shared/data/characters (Xbot and
-# Soldier walking) rendered by Blender (scripts/render_character.py) from the
-# same two angles; exact joints and camera exported for every frame. For each: the raw BlazePose world
-# landmarks (what a plain MediaPipe-to-BVH script gives), Kire's BVH with each
-# model size, Kire without the tracker's smoothing (--static), and with
-# emphasis. Prints a Markdown table and writes bench-truth.json.
+# side, playing its built-in motion and the shared mocap (Bandai Namco walk,
+# kick, dance; CMU salsa: travel, turns, real foot contacts), and the rigged
+# glTF characters of ../shared/data/characters (Xbot and Soldier walking)
+# rendered by Blender (scripts/render_character.py) from the same two
+# angles; exact joints and camera exported for every frame. For each: the
+# raw BlazePose world landmarks (what a plain MediaPipe-to-BVH script gives),
+# Kire's per-frame fit (--per-frame, Kire 0.1), Kire's whole-clip solve with
+# each model size, both from landmarks detected on every frame (--static),
+# and with emphasis. Prints a Markdown table and writes bench-truth.json.
 # usage: bench/bench_truth.sh [BUILD] [OUT.json]
 set -euo pipefail
 BUILD="${1:-build}"
@@ -20,16 +23,16 @@ CACHE="$BUILD/bench-cache/$key"
 mkdir -p "$CACHE"
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-echo "| clip | method | frames | MPJPE mm | PA-MPJPE mm | accel err mm/f² | jitter mm/f³ (truth) | foot slide mm/f | penetration / floating mm | bone std mm |"
-echo "|---|---|---|---|---|---|---|---|---|---|"
+echo "| clip | method | frames | MPJPE mm | PA-MPJPE mm | accel err mm/f² | jitter mm/f³ (truth) | foot slide mm/f | penetration / floating mm | bone std mm | hand peak |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|"
 echo "[" > "$T/all.json"
 first=1
 row() { # clip method json
   local j="$3"
   get() { echo "$j" | sed -n "s/.*\"$1\": \([-0-9.na]*\).*/\1/p"; }
-  printf "| %s | %s | %s | %s | %s | %s | %s (%s) | %s | %s / %s | %s |\n" "$1" "$2" "$(get frames)" "$(get mpjpe_mm)" \
+  printf "| %s | %s | %s | %s | %s | %s | %s (%s) | %s | %s / %s | %s | %s |\n" "$1" "$2" "$(get frames)" "$(get mpjpe_mm)" \
     "$(get pa_mpjpe_mm)" "$(get accel_err_mm)" "$(get jitter_mm)" "$(get jitter_true_mm)" "$(get foot_slide_mm)" \
-    "$(get penetration_mm)" "$(get floating_mm)" "$(get bone_std_mm)"
+    "$(get penetration_mm)" "$(get floating_mm)" "$(get bone_std_mm)" "$(get hand_peak_ratio)"
   [[ $first == 1 ]] || echo "," >> "$T/all.json"
   first=0
   echo "{\"clip\": \"$1\", \"method\": \"$2\", \"scores\": $j}" >> "$T/all.json"
@@ -42,6 +45,21 @@ for angle in 0 35; do
   fi
   clips+=("figure ${angle}°|$clip|$truth")
 done
+# Kire's figure playing the shared mocap (name:file:start s:seconds), 1280x720.
+if [[ -d ../shared/data/bvh ]]; then
+  for spec in "walk:bandai-namco/dataset-1_walk_normal_001:3:4" "kick:bandai-namco/dataset-1_kick_normal_001:0:8" \
+              "dance:bandai-namco/dataset-1_dance-short_normal_001:25:8" "salsa:cmu/salsa_60_01:0:8"; do
+    IFS=: read -r mn mf ms mlen <<< "$spec"
+    for angle in 0 35; do
+      clip="$CACHE/${mn}_${angle}.mp4"; truth="$CACHE/${mn}_${angle}.json"
+      if [[ ! -f "$clip" || ! -f "$truth" ]]; then
+        "$KIRE" render-demo -o "$clip" --truth "$truth" --motion "../shared/data/bvh/$mf.bvh" --motion-start "$ms" \
+          --seconds "$mlen" --size 1280x720 --camera-angle "$angle" --force
+      fi
+      clips+=("mocap $mn ${angle}°|$clip|$truth")
+    done
+  done
+fi
 # Blender renders of the shared characters (installed on demand; cached by script and character).
 if [[ -d ../shared/data/characters ]]; then
   if ! command -v blender >/dev/null || ! dpkg-query -W -f='${Status}' python3-numpy 2>/dev/null | grep -q "ok installed"; then
@@ -66,11 +84,13 @@ if [[ -d ../shared/data/characters ]]; then
     done
   done
 fi
-# One method: convert with the given options, score the BVH (or the landmarks).
-method() { # name label kind(bvh|landmarks) convert-options...
+# One method: convert with the given options, score the BVH (or, for the
+# raw baseline, the landmarks of `kire landmarks`: MediaPipe's own smoothing).
+method() { # name label kind(bvh|landmarks) options...
   local name=$1 label=$2 kind=$3; shift 3
   rm -f "$T/m.bvh" "$T/m.json"
-  if ! "$KIRE" convert "$clip" -o "$T/m.bvh" --landmarks "$T/m.json" --force -q "$@" 2>"$T/err"; then
+  if [[ $kind == landmarks ]]; then run=("$KIRE" landmarks "$clip" -o "$T/m.json"); else run=("$KIRE" convert "$clip" -o "$T/m.bvh"); fi
+  if ! "${run[@]}" --force -q "$@" 2>"$T/err"; then
     echo "| $name | $label: $(sed 's/^kire: //; s/|/\//g' "$T/err" | cut -c1-100) | | | | | | | | |"
     return
   fi
@@ -80,24 +100,27 @@ method() { # name label kind(bvh|landmarks) convert-options...
 for entry in "${clips[@]}"; do
   IFS='|' read -r name clip truth <<< "$entry"
   method "$name" "raw world landmarks (full)" landmarks
-  for m in lite full heavy; do method "$name" "Kire BVH ($m)" bvh --model $m; done
-  method "$name" "raw landmarks, no smoothing (--static)" landmarks --static
-  method "$name" "Kire BVH, no smoothing (--static)" bvh --static
-  method "$name" "Kire BVH + emphasis 1" bvh --emphasis 1
+  method "$name" "Kire per-frame fit (--per-frame)" bvh --per-frame
+  for m in lite full heavy; do method "$name" "Kire whole-clip solve ($m)" bvh --model $m; done
+  method "$name" "raw landmarks, detect every frame (--static)" landmarks --static
+  method "$name" "Kire whole-clip solve, --static" bvh --static
+  method "$name" "Kire whole-clip solve + emphasis 1" bvh --emphasis 1
 done
 # Real clips (no ground truth): reprojection of the fitted skeleton on the image
 # landmarks, and each output's own jitter and bone-length spread.
 echo
-echo "| real clip | frames | Kire reprojection px | jitter mm/f³: raw landmarks / Kire BVH | bone std mm: raw / Kire |"
+echo "| real clip | frames | reprojection px: per-frame / whole-clip | jitter mm/f³: raw landmarks / per-frame / whole-clip | bone std mm: raw / Kire |"
 echo "|---|---|---|---|---|"
 for v in ../shared/data/videos/*.mp4 ../shared/data/videos/*.avi; do
   [[ -f "$v" ]] || continue
-  msg=$("$KIRE" convert "$v" -o "$T/r.bvh" --landmarks "$T/r.json" --force 2>&1 | grep reprojection) || continue
-  rp=$(echo "$msg" | sed -n 's/.*reprojection \([0-9.]*\) px.*/\1/p')
-  a=$("$KIRE" score --landmarks "$T/r.json"); b=$("$KIRE" score --bvh "$T/r.bvh")
+  "$KIRE" landmarks "$v" -o "$T/r.json" --force -q || continue
+  msg=$("$KIRE" convert "$v" -o "$T/r.bvh" --force 2>&1 | grep reprojection) || continue
+  msgp=$("$KIRE" convert "$v" -o "$T/p.bvh" --per-frame --force 2>&1 | grep reprojection) || continue
+  rp=$(echo "$msg" | sed -n 's/.*reprojection \([0-9.]*\) px.*/\1/p'); rpp=$(echo "$msgp" | sed -n 's/.*reprojection \([0-9.]*\) px.*/\1/p')
+  a=$("$KIRE" score --landmarks "$T/r.json"); b=$("$KIRE" score --bvh "$T/r.bvh"); p=$("$KIRE" score --bvh "$T/p.bvh")
   g() { echo "$1" | sed -n "s/.*\"$2\": \([-0-9.na]*\).*/\1/p"; }
-  echo "| $(basename "$v") | $(g "$b" frames) | $rp | $(g "$a" jitter_mm) / $(g "$b" jitter_mm) | $(g "$a" bone_std_mm) / $(g "$b" bone_std_mm) |"
-  echo ",{\"clip\": \"$(basename "$v")\", \"method\": \"real clip\", \"reprojection_px\": $rp, \"landmarks\": $a, \"bvh\": $b}" >> "$T/all.json"
+  echo "| $(basename "$v") | $(g "$b" frames) | $rpp / $rp | $(g "$a" jitter_mm) / $(g "$p" jitter_mm) / $(g "$b" jitter_mm) | $(g "$a" bone_std_mm) / $(g "$b" bone_std_mm) |"
+  echo ",{\"clip\": \"$(basename "$v")\", \"method\": \"real clip\", \"reprojection_px\": $rp, \"reprojection_per_frame_px\": $rpp, \"landmarks\": $a, \"per_frame\": $p, \"bvh\": $b}" >> "$T/all.json"
 done
 echo "]" >> "$T/all.json"
 { echo "{\"date\": \"$(date -u +%Y-%m-%d)\", \"machine\": \"$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')\", \"rows\": "; cat "$T/all.json"; echo "}"; } > "$OUT.tmp"

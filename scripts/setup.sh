@@ -3,6 +3,8 @@
 # the build tools and -dev libraries (apt) and the BlazePose models (npm
 # package @mediapipe/pose, checked by sha256, kept outside git in models/).
 # Quick when everything is already there. Usage: scripts/setup.sh [--tests]
+# (--tests adds what only the tests use: Debian's Chromium and the npm
+# packages of tests/threejs, for the three.js BVHLoader test).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,6 +12,7 @@ APT_PKGS=(cmake make gcc pkg-config ca-certificates
           libavformat-dev libavcodec-dev libswscale-dev libavutil-dev ffmpeg
           libxnnpack-dev libpthreadpool-dev libcmocka-dev libcairo2-dev time valgrind)
 command -v npm >/dev/null 2>&1 || APT_PKGS+=(nodejs npm)
+[[ "${1:-}" == "--tests" ]] && APT_PKGS+=(chromium)
 
 missing=()
 for p in "${APT_PKGS[@]}"; do
@@ -56,4 +59,13 @@ if ! models_ok; then
     mv "models/$f.part" "models/$f"
   done
   echo "setup: models installed in models/" >&2
+fi
+
+# ---- test-only npm packages (three.js, playwright-core; versions pinned in package.json) ----
+if [[ "${1:-}" == "--tests" ]]; then
+  if [[ ! -d tests/threejs/node_modules/three || ! -d tests/threejs/node_modules/playwright-core ]]; then
+    echo "setup: installing the three.js test's npm packages" >&2
+    (cd tests/threejs && npm install --silent --no-audit --no-fund --no-package-lock >/dev/null) ||
+      echo "setup: npm install failed; the three.js test will be skipped" >&2
+  fi
 fi

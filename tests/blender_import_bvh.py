@@ -12,3 +12,10 @@ sc.frame_set(sc.frame_end // 2)
 hips = o.pose.bones['Hips']; hand = o.pose.bones['LeftHand']
 print("BLENDER_BVH", o.name, len(o.data.bones), "bones, frames", sc.frame_start, sc.frame_end, "fps", sc.render.fps,
       "hips z %.3f" % (o.matrix_world @ hips.head).z, "hand %.3f %.3f %.3f" % tuple(o.matrix_world @ hand.head))
+# Every bone's head at a few frames (Blender's Z-up world, metres), for the comparison with Kire's own FK.
+frames = [int(x) for x in sys.argv[-2].split(',')] if len(sys.argv) > 2 and ',' in sys.argv[-2] else []
+for f in frames:
+    sc.frame_set(sc.frame_start + f)
+    for b in o.pose.bones:
+        h = o.matrix_world @ b.head
+        print("BLENDER_JOINT %d %s %.6f %.6f %.6f" % (f, b.name, h.x, h.y, h.z))

@@ -103,6 +103,7 @@ static void test_fit_recovers_joints(void **state)
     kire_fit_opts o;
     kire_fit_opts_default(&o);
     o.contacts = 0; /* this walker skates: its feet slide with the hips */
+    o.upright = 0;  /* the landmarks as they are */
     if (kire_fit_motion(&lm, &o, &m, &info, &err)) fail_msg("%s", err.msg);
     assert_int_equal(m.n_frames, n);
     assert_int_equal(m.skel.n_joints, KIRE_J_COUNT);
@@ -285,6 +286,45 @@ static void test_fit_repairs_swaps_and_flips(void **state)
     kire_landmarks_free(&lm), kire_landmarks_free(&bad);
 }
 
+static void test_fit_stands_leaning_landmarks_upright(void **state)
+{
+    (void)state;
+    kire_landmarks lm, lean;
+    g_walk = 0;
+    make_landmarks(&lm, 60);
+    make_landmarks(&lean, 60);
+    g_walk = 0.5;
+    /* BlazePose's lean: the whole body pitched 12 degrees (feet farther from the camera). */
+    double a = 12 * M_PI / 180;
+    for (size_t i = 0; i < (size_t)60 * KIRE_POSE_N; i++) {
+        float *w = &lean.world[i * 3], y = w[1], z = w[2];
+        w[1] = (float)(cos(a) * y - sin(a) * z);
+        w[2] = (float)(sin(a) * y + cos(a) * z);
+    }
+    kire_motion m0, m1, m2;
+    kire_fit_info i0, i1, i2;
+    kire_fit_opts keep;
+    kire_fit_opts_default(&keep);
+    keep.upright = 0;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&lean, NULL, &m1, &i1), *w2 = fit_joints(&lean, &keep, &m2, &i2);
+    double e1 = 0, e2 = 0;
+    for (int f = 0; f < 60; f++)
+        for (int j = 0; j < KIRE_J_COUNT; j++) { /* hip-relative */
+            size_t i = (size_t)f * KIRE_J_COUNT + j, h = (size_t)f * KIRE_J_COUNT;
+            for (int c = 0; c < 3; c++) {
+                e1 += pow((w1[3 * i + c] - w1[3 * h + c]) - (w0[3 * i + c] - w0[3 * h + c]), 2) / (60.0 * KIRE_J_COUNT);
+                e2 += pow((w2[3 * i + c] - w2[3 * h + c]) - (w0[3 * i + c] - w0[3 * h + c]), 2) / (60.0 * KIRE_J_COUNT);
+            }
+        }
+    print_message("lean: turned %.1f deg; RMS joint offset from the upright fit %.4f m (%.4f m kept leaning)\n", i1.lean_deg,
+                  sqrt(e1), sqrt(e2));
+    assert_true(fabs(i1.lean_deg - (i0.lean_deg + 12)) < 3);
+    assert_true(sqrt(e1) < 0.3 * sqrt(e2));
+    free(w0), free(w1), free(w2);
+    kire_motion_free(&m0), kire_motion_free(&m1), kire_motion_free(&m2);
+    kire_landmarks_free(&lm), kire_landmarks_free(&lean);
+}
+
 /* Mean |third difference| of all joints relative to the hips (m/frame^3). */
 static double jitter(const float *w, int n)
 {
@@ -425,6 +465,7 @@ int main(void)
         cmocka_unit_test(test_fit_gaps_and_no_person),
         cmocka_unit_test(test_fit_repairs_swaps_and_flips),
         cmocka_unit_test(test_fit_removes_jitter),
+        cmocka_unit_test(test_fit_stands_leaning_landmarks_upright),
         cmocka_unit_test(test_fit_plants_feet_and_keeps_jumps),
         cmocka_unit_test(test_convert_shared_clips),
     };

@@ -64,6 +64,8 @@ typedef struct kire_fit_opts {
     double accel_knee;     /* m/s^2: accelerations above it are smoothed less (robust), so a punch's
                               start and stop stay sharp (default 40) */
     int contacts;          /* 1 (default): plant feet in contact with the floor */
+    int upright;           /* 1 (default): turn the body so that it stands upright on average over the clip
+                              (corrects BlazePose's lean and a tilted camera) */
 } kire_fit_opts;
 
 void kire_fit_opts_default(kire_fit_opts *o);
@@ -81,6 +83,7 @@ typedef struct kire_fit_info {
     int contact_frames;            /* frames with a planted heel (both feet counted) */
     int gap_frames;                /* frames between the first and last with a person that had none */
     double floor_offset;           /* height of the floor found under the feet, before it was moved to Y = 0 */
+    double lean_deg;               /* how far the body was turned to stand upright on average (degrees) */
 } kire_fit_info;
 
 /* Fits Kire's skeleton to the landmarks, resampled to a uniform frame rate.

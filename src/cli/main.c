@@ -112,6 +112,7 @@ static void print_help(void)
            "  --per-frame           fit each frame on its own (no whole-clip solve, no contacts)\n"
            "  --trim                output only the frames from the first to the last with a person\n"
            "  --no-contacts         do not plant the feet\n"
+           "  --no-upright          keep BlazePose's lean (no average-upright correction)\n"
            "  --smooth LO:HI        smoothing cutoffs (Hz) of a still and of a fast point (default 1:6)\n"
            "  --reproj-weight W     0..1: how far points move onto the image landmarks (default 0.5)\n"
            "  --units cm|m          BVH length unit (default cm)\n"
@@ -281,6 +282,8 @@ static int parse_common(int argc, char **argv, cli_opts *o)
             o->conv.fit.trim = 1;
         } else if (is_convert && !strcmp(a, "--no-contacts")) {
             o->conv.fit.contacts = 0;
+        } else if (is_convert && !strcmp(a, "--no-upright")) {
+            o->conv.fit.upright = 0;
         } else if (is_convert && !strcmp(a, "--reproj-weight")) {
             NEED_VAL;
             double d;
@@ -387,8 +390,8 @@ static int cmd_convert(int argc, char **argv)
                 sum.fit.last_frame, sum.out_frames, sum.fps, sum.fit.root_travel, sum.reproj_px, sum.seconds, o.output);
         if (o.conv.fit.solver == KIRE_FIT_CLIP)
             fprintf(stderr, "kire: whole-clip solve: %d frames with left/right repaired, %d frames with a planted heel, "
-                            "%d missing frames bridged%s\n",
-                    sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames,
+                            "%d missing frames bridged, body turned %.1f° upright%s\n",
+                    sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames, sum.fit.lean_deg,
                     o.conv.fit.trim ? "" : ", poses held before and after the person");
         if (o.conv.overlay_out) fprintf(stderr, "kire: overlay -> %s\n", o.conv.overlay_out);
         if (o.conv.landmarks_out) fprintf(stderr, "kire: landmarks -> %s\n", o.conv.landmarks_out);

@@ -34,6 +34,7 @@ void kire_fit_opts_default(kire_fit_opts *o)
     o->smooth_speed = 1.5;
     o->root_depth_hz = 0.8;
     o->contacts = 1;
+    o->upright = 1;
     o->accel_knee = 40;
 }
 

@@ -82,6 +82,27 @@ void kire_fit_store_frame(kire_motion *m, int k, const m3 *W, v3 root)
     r[2] = (float)root.z;
 }
 
+/* Half of the hand's twist about the forearm's axis (bone-local `axis`) is
+ * taken by the forearm, as the radius turns about the ulna: no
+ * candy-wrapper wrists. The hand's world rotation and every position stay. */
+static void spread_twist(m3 *fore, const m3 *hand, v3 axis)
+{
+    m3 Ft = mt(fore), L = mm(&Ft, hand);
+    float q[4];
+    kire_quat_from_matrix(L.m, q);
+    double along = q[1] * axis.x + q[2] * axis.y + q[3] * axis.z;
+    double angle = 2 * atan2(along, q[0]);
+    if (angle > M_PI) angle -= 2 * M_PI;
+    if (angle < -M_PI) angle += 2 * M_PI;
+    float a[3] = {(float)axis.x, (float)axis.y, (float)axis.z}, r[4];
+    kire_quat_from_axis_angle(a, (float)(0.5 * angle), r);
+    double R[3][3];
+    kire_quat_to_matrix(r, R);
+    m3 Rm;
+    memcpy(Rm.m, R, sizeof R);
+    *fore = mm(fore, &Rm);
+}
+
 static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *st, m3 *W, v3 *P)
 {
 #define OFF(j) V(s->offset[j][0], s->offset[j][1], s->offset[j][2])
@@ -106,6 +127,7 @@ static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
         W[fore] = kire_fit_align(V(sx, 0, 0), n0, sub(wr, P[fore]), n);
         CHILD(fore, hand);
         W[hand] = kire_fit_align(V(sx, 0, 0), V(0, 0, 1), sub(mid(t_ix, t_pk), P[hand]), sub(t_ix, t_pk));
+        spread_twist(&W[fore], &W[hand], V(sx, 0, 0));
     }
 }
 

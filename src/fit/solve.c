@@ -44,6 +44,8 @@ typedef struct clip {
     v3 *P;                 /* [n][33] points (camera axes, then world axes) */
     float (*px)[2];        /* [n][33] image landmarks (px) */
     float *vis;            /* [n][33] visibility */
+    double focal, cx, cy;  /* pinhole camera (px) */
+    v3 cam;                /* camera centre in the world axes (once converted to them) */
 } clip;
 
 static void swap_labels(clip *c, int i, int group)
@@ -127,6 +129,39 @@ static int repair_swaps(clip *c, double *buf)
     }
     free(fix);
     return repaired;
+}
+
+/* Stage 2b (camera axes, hip-relative points). BlazePose's world landmarks
+ * lean: seen from a camera above the hips, the legs come out pitched back
+ * by about the difference in viewing angle (15-25 degrees at 3 m), and a
+ * camera tilted down or rolled tilts the whole body. Over a clip a person
+ * stands upright on average, so the mean direction from the ankles to the
+ * shoulders is turned onto the vertical (at most 30 degrees); returns the
+ * correction in degrees. */
+static double stand_upright(clip *c)
+{
+    v3 u = V(0, 0, 0);
+    for (int i = 0; i < c->n; i++) {
+        if (!c->present[i]) continue;
+        const v3 *P = &c->P[i * N33];
+        double w = fmin(fmin(c->vis[i * N33 + BP_LANK], c->vis[i * N33 + BP_RANK]), fmin(c->vis[i * N33 + BP_LSH], c->vis[i * N33 + BP_RSH]));
+        u = add(u, mul(unit(sub(mid(P[BP_LSH], P[BP_RSH]), mid(P[BP_LANK], P[BP_RANK]))), w));
+    }
+    v3 up = V(0, -1, 0); /* camera axes: y down */
+    u = unit(u);
+    double ang = acos(fmax(-1, fmin(1, dot(u, up))));
+    if (len(u) == 0 || ang < 1e-4) return 0;
+    if (ang > 30 * M_PI / 180) ang = 30 * M_PI / 180;
+    v3 axis = unit(cross(u, up));
+    double cs = cos(ang), sn = sin(ang);
+    for (int i = 0; i < c->n; i++) { /* Rodrigues' rotation of every hip-relative point */
+        if (!c->present[i]) continue;
+        for (int k = 0; k < N33; k++) {
+            v3 p = c->P[i * N33 + k];
+            c->P[i * N33 + k] = add(add(mul(p, cs), mul(cross(axis, p), sn)), mul(axis, dot(axis, p) * (1 - cs)));
+        }
+    }
+    return ang * 180 / M_PI;
 }
 
 /* Stage 3b: each point toward the closest point of its image ray (camera axes). */
@@ -395,7 +430,7 @@ static void root_from_contacts(clip *c, const v3 *back, const double *weight, v3
 
 /* Stage 5: contacts, the body moved onto its planted feet, the feet locked
  * and kept above the floor (Y = 0); returns the frames with a planted heel. */
-static int plant_feet(clip *c, v3 cam, double *buf)
+static int plant_feet(clip *c, double *buf)
 {
     int n = c->n, ramp = (int)lround(0.1 * c->fps), frames = 0;
     uint8_t *on = malloc((size_t)n * 4);
@@ -415,7 +450,7 @@ static int plant_feet(clip *c, v3 cam, double *buf)
             foot_correction(c, side, on + 2 * side * n, on + (2 * side + 1) * n, ramp, back + side * n, front + side * n,
                             weight + side * n, tmp, wtmp);
         if (pass == 0) {
-            root_from_contacts(c, back, weight, cam, buf);
+            root_from_contacts(c, back, weight, c->cam, buf);
             continue;
         }
         for (int side = 0; side < 2; side++) {
@@ -446,7 +481,7 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
                                   const kire_fit_opts *o, v3 *T, kire_fit_info *fi, kire_error *err)
 {
     int n = last - first + 1;
-    clip c = {n, lm->fps > 0 ? lm->fps : 30, lm->present + first, T, NULL, NULL};
+    clip c = {n, lm->fps > 0 ? lm->fps : 30, lm->present + first, T, NULL, NULL, cam->focal, cam->cx, cam->cy, {0, 0, 0}};
     c.px = malloc((size_t)n * N33 * sizeof *c.px);
     c.vis = malloc((size_t)n * N33 * sizeof *c.vis);
     double *buf = malloc((size_t)(n > 64 ? n : 64) * 16 * sizeof *buf);
@@ -476,6 +511,7 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     }
     /* Stage 2 on hip-relative points (the root is not smoothed yet). */
     fi->swaps_repaired = repair_swaps(&c, buf);
+    fi->lean_deg = o->upright ? stand_upright(&c) : 0;
     /* Stage 3: root depth smoothed hard, x and y lightly, then the pull to the rays. */
     {
         double *y[3] = {buf, buf + n, buf + 2 * (size_t)n}, *x[3] = {buf + 3 * (size_t)n, buf + 4 * (size_t)n, buf + 5 * (size_t)n};
@@ -496,8 +532,9 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     /* Stage 5. */
     double floor_y = find_floor(&c, buf);
     for (size_t i = 0; i < (size_t)n * N33; i++) T[i].y -= floor_y;
+    c.cam = V(0, -floor_y, 0);
+    fi->contact_frames = o->contacts ? plant_feet(&c, buf) : 0;
     fi->floor_offset = floor_y;
-    fi->contact_frames = o->contacts ? plant_feet(&c, V(0, -floor_y, 0), buf) : 0;
     free(c.px), free(c.vis), free(buf), free(root);
     return KIRE_OK;
 }

@@ -29,6 +29,10 @@
 #define N33 KIRE_POSE_N
 /* BlazePose's heel point is on the back of the heel, above the sole (m). */
 #define KIRE_HEEL_ABOVE_SOLE 0.015
+/* Cutoff (Hz) of the root trajectory, and of the body's following its planted feet
+ * (slow: each new contact's anchor carries its own depth error). */
+#define ROOT_MAX_HZ 3.0
+#define FOLLOW_FEET_HZ 1.0
 /* Height (m over the floor) at which a planted heel or toe is let go. */
 #define CONTACT_H_OFF 0.18
 
@@ -231,7 +235,10 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
     if (!root || !rel || !hip) goto done;
     for (int i = 0; i < n; i++) hip[i] = root[i] = mid(c->P[i * N33 + BP_LHIP], c->P[i * N33 + BP_RHIP]);
     for (int i = 0; i < n; i++) w[i] = c->present[i] ? 1 : 0;
-    smooth_track(root, 1, w, n, o, c->fps, buf);
+    kire_fit_opts ro = *o; /* the body's centre moves smoothly: at most 3 Hz, however fast */
+    ro.smooth_max_hz = fmin(o->smooth_max_hz, ROOT_MAX_HZ);
+    ro.smooth_min_hz = fmin(o->smooth_min_hz, ro.smooth_max_hz);
+    smooth_track(root, 1, w, n, &ro, c->fps, buf);
     for (int k = 0; k < N33; k++) {
         for (int i = 0; i < n; i++) {
             rel[i] = sub(c->P[i * N33 + k], hip[i]);
@@ -402,7 +409,7 @@ static void shift_frames(clip *c, const v3 *r)
 }
 
 /* The body follows its planted feet: the contact corrections, averaged
- * over the feet in contact and smoothed (3 Hz), move the whole body along
+ * over the feet in contact and smoothed (1 Hz), move the whole body along
  * the camera's ray through the hips (so it stays where the video shows
  * it, only nearer or farther): the pose relative to the hips is kept and
  * the root's depth takes up the skating. cam: the camera centre (world). */
@@ -411,7 +418,7 @@ static void root_from_contacts(clip *c, const v3 *back, const double *weight, v3
     int n = c->n;
     double *y[3] = {buf, buf + n, buf + 2 * (size_t)n}, *x[3] = {buf + 3 * (size_t)n, buf + 4 * (size_t)n, buf + 5 * (size_t)n};
     double *w = buf + 6 * (size_t)n, *lambda = buf + 7 * (size_t)n, *work = buf + 8 * (size_t)n;
-    double l = kire_smooth_lambda(3.0, c->fps);
+    double l = kire_smooth_lambda(FOLLOW_FEET_HZ, c->fps);
     for (int i = 0; i < n; i++) {
         double wl = weight[i], wr = weight[n + i], sw = wl + wr;
         v3 m = sw > 0 ? mul(add(mul(back[i], wl), mul(back[n + i], wr)), 1.0 / sw) : V(0, 0, 0);

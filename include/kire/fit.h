@@ -80,7 +80,7 @@ typedef struct kire_fit_info {
     double root_travel;            /* path length of the hips over the floor (m) */
     double height;                 /* standing height estimate (m) */
     int swaps_repaired;            /* frames whose left/right labels were swapped back */
-    int contact_frames;            /* frames with a planted heel (both feet counted) */
+    int contact_frames;            /* heel-frames planted, summed over both feet */
     int gap_frames;                /* frames between the first and last with a person that had none */
     double floor_offset;           /* height of the floor found under the feet, before it was moved to Y = 0 */
     double lean_deg;               /* how far the body was turned to stand upright on average (degrees) */

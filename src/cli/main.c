@@ -389,7 +389,7 @@ static int cmd_convert(int argc, char **argv)
                 (long long)sum.track.frames, (long long)sum.track.frames_with_person, sum.fit.first_frame,
                 sum.fit.last_frame, sum.out_frames, sum.fps, sum.fit.root_travel, sum.reproj_px, sum.seconds, o.output);
         if (o.conv.fit.solver == KIRE_FIT_CLIP)
-            fprintf(stderr, "kire: whole-clip solve: %d frames with left/right repaired, %d frames with a planted heel, "
+            fprintf(stderr, "kire: whole-clip solve: %d frames with left/right repaired, %d heel-frames planted (both feet), "
                             "%d missing frames bridged, body turned %.1f° upright%s\n",
                     sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames, sum.fit.lean_deg,
                     o.conv.fit.trim ? "" : ", poses held before and after the person");

@@ -73,9 +73,6 @@ typedef struct kire_demo_clip_opts {
 void kire_demo_clip_opts_default(kire_demo_clip_opts *o);
 /* The default demo camera for a width x height frame. */
 void kire_demo_camera(int width, int height, double angle_deg, kire_camera *cam);
-/* The demo camera moved back far enough to keep in view a figure whose hips
- * stay within `reach` m of the origin (horizontally). */
-void kire_demo_camera_reach(int width, int height, double angle_deg, double reach, kire_camera *cam);
 /* Renders the demo motion in the room to a video file (and its ground truth). */
 kire_status kire_render_demo_clip(const char *video_path, const kire_demo_clip_opts *o, kire_error *err);
 

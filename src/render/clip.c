@@ -22,15 +22,6 @@ void kire_demo_clip_opts_default(kire_demo_clip_opts *o)
     o->height = 480;
 }
 
-void kire_demo_camera_reach(int width, int height, double angle_deg, double reach, kire_camera *cam)
-{
-    /* Far enough for the whole figure in the frame's height, and for the hips' reach. */
-    double tan_v = tan(30 * M_PI / 180) * height / width;
-    double a = angle_deg * M_PI / 180, d = fmax(fmax(3.1, 1.15 / tan_v), 1.7 * reach + 1.0);
-    const double pos[3] = {d * sin(a), 1.05, d * cos(a)}, target[3] = {0, 0.92, 0};
-    kire_camera_look_at(cam, width, height, 60.0, pos, target);
-}
-
 /* The nearest demo camera (same height, angle and aim) that keeps every
  * frame's hips, 0.45 m either side, inside the picture and no nearer than
  * the whole figure needs. */
@@ -57,7 +48,11 @@ static void camera_for_path(int width, int height, double angle_deg, const float
 
 void kire_demo_camera(int width, int height, double angle_deg, kire_camera *cam)
 {
-    kire_demo_camera_reach(width, height, angle_deg, 0, cam);
+    /* Far enough for the whole figure in the frame's height. */
+    double tan_v = tan(30 * M_PI / 180) * height / width;
+    double a = angle_deg * M_PI / 180, d = fmax(3.1, 1.15 / tan_v);
+    const double pos[3] = {d * sin(a), 1.05, d * cos(a)}, target[3] = {0, 0.92, 0};
+    kire_camera_look_at(cam, width, height, 60.0, pos, target);
 }
 
 /* Frames [start, start + seconds) of a BVH at about fps (every step-th frame), on Kire's skeleton. */
@@ -98,36 +93,11 @@ static int cmpf(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* Turns a travelling motion about Y so that its path runs across the
- * camera's view (along X), as a walk filmed from the side. */
-static void travel_across(kire_motion *m)
-{
-    const int J = m->skel.n_joints, F = m->n_frames;
-    double mx = 0, mz = 0, sxx = 0, szz = 0, sxz = 0;
-    for (int k = 0; k < F; k++) mx += m->local_pos[(size_t)k * J * 3] / F, mz += m->local_pos[(size_t)k * J * 3 + 2] / F;
-    for (int k = 0; k < F; k++) {
-        double x = m->local_pos[(size_t)k * J * 3] - mx, z = m->local_pos[(size_t)k * J * 3 + 2] - mz;
-        sxx += x * x / F, szz += z * z / F, sxz += x * z / F;
-    }
-    if (sxx + szz < 0.5 * 0.5) return; /* in place: keep it facing the camera */
-    double th = 0.5 * atan2(2 * sxz, sxx - szz); /* the path's main direction, from +X toward +Z */
-    float axis[3] = {0, 1, 0}, q[4];
-    kire_quat_from_axis_angle(axis, (float)th, q); /* rotation by +th about Y takes that direction onto +X */
-    for (int k = 0; k < F; k++) {
-        float *r = &m->local_pos[(size_t)k * J * 3], *rq = &m->local_rot[(size_t)k * J * 4], o[3], t[4];
-        kire_quat_rotate(q, r, o);
-        memcpy(r, o, sizeof o);
-        kire_quat_mul(q, rq, t);
-        memcpy(rq, t, sizeof t);
-    }
-}
-
 /* Centres the hips' path over the origin and stands the shoes on the floor;
  * returns how far the hips stray from the origin (m). */
 static double place_on_floor(kire_motion *m, float *wp, float *wr, float *ep)
 {
     const int J = m->skel.n_joints, F = m->n_frames;
-    (void)travel_across;
     kire_motion_fk(m, wp, wr);
     kire_motion_fk_ends(m, wp, wr, ep);
     float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f};

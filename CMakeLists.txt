@@ -61,5 +61,9 @@ add_executable(kire_bench_emphasis bench/bench_emphasis.c)
 target_link_libraries(kire_bench_emphasis PRIVATE kire)
 target_compile_definitions(kire_bench_emphasis PRIVATE KIRE_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
 
+add_executable(kire_bench_snap bench/bench_snap.c)
+target_link_libraries(kire_bench_snap PRIVATE kire m)
+target_compile_definitions(kire_bench_snap PRIVATE KIRE_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+
 enable_testing()
 add_subdirectory(tests)

@@ -29,6 +29,8 @@ bench: build
 	@echo
 	@$(BUILD)/kire_bench_emphasis
 	@echo
+	@$(BUILD)/kire_bench_snap
+	@echo
 	@$(BUILD)/kire_bench_solve
 	@echo
 	@bench/bench_convert.sh $(BUILD)

@@ -55,6 +55,24 @@ msg=$("$KIRE" emphasize "$T/broken.bvh" -o "$T/x.bvh" 2>&1); rc=$?
 check "malformed BVH" 4 $rc
 [[ "$msg" == *"broken.bvh:5:"* ]] || { echo "FAIL: malformed BVH message lacks file:line: $msg"; failn=$((failn+1)); }
 expect_fail "bad limb override" 2 "$T/x.bvh" emphasize "$T/demo.bvh" -o "$T/x.bvh" --limbs "left_hand=Nope,B,C"
+# Beats and the ceiling: the stats say what was found and eased; the paper's rules alone on request.
+grep -q '"segmentation": "beats"' "$T/stats.json" && grep -q '"movements": {"count": [1-9]' "$T/stats.json" &&
+  grep -q '"blocks_over_ceiling": 0' "$T/stats.json" || { echo "FAIL: stats.json lacks beats, movements or ceiling"; failn=$((failn+1)); }
+"$KIRE" blocks "$T/demo.bvh" --segmentation seed --stats "$T/seed.json" -q; check "seed segmentation" 0 $?
+grep -q '"segmentation": "seed"' "$T/seed.json" || { echo "FAIL: seed.json"; failn=$((failn+1)); }
+expect_fail "bad segmentation" 2 "$T/x.bvh" emphasize "$T/demo.bvh" -o "$T/x.bvh" --segmentation bars
+expect_fail "bad ceiling" 2 "$T/x.bvh" emphasize "$T/demo.bvh" -o "$T/x.bvh" --ceiling 0.5
+# Resampling: a new frame rate over the same duration, never over its input.
+"$KIRE" resample "$T/demo.bvh" -o "$T/demo24.bvh" --fps 24; check "resample" 0 $?
+grep -q "Frame Time: 0.041666" "$T/demo24.bvh" || { echo "FAIL: resampled frame time"; failn=$((failn+1)); }
+"$KIRE" emphasize "$T/demo24.bvh" -o "$T/demo24_e.bvh" -q; check "emphasize at 24 fps" 0 $?
+expect_fail "resample without a rate" 2 "$T/x.bvh" resample "$T/demo.bvh" -o "$T/x.bvh"
+expect_fail "resample bad rate" 2 "$T/x.bvh" resample "$T/demo.bvh" -o "$T/x.bvh" --fps 0
+expect_fail "resample missing input" 3 "$T/x.bvh" resample "$T/nope.bvh" -o "$T/x.bvh" --fps 30
+cp "$T/demo.bvh" "$T/same.bvh"
+msg=$("$KIRE" resample "$T/same.bvh" -o "$T/same.bvh" --fps 24 --force 2>&1); rc=$?
+check "resample onto its input" 2 $rc
+cmp -s "$T/demo.bvh" "$T/same.bvh" || { echo "FAIL: resample overwrote its input"; failn=$((failn+1)); }
 # convert with emphasis on the rendered clip
 "$KIRE" convert "$T/demo.mp4" -o "$T/demo_c.bvh" --emphasis 1 --overlay "$T/ov.mp4" -q; check "convert --emphasis" 0 $?
 [[ -s "$T/demo_c.bvh" && -s "$T/ov.mp4" ]] || { echo "FAIL: convert outputs"; failn=$((failn+1)); }

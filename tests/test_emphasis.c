@@ -109,8 +109,9 @@ static void test_shared_mocap_targets(void **state)
         for (int l = 0; l < KIRE_LIMB_COUNT; l++) assert_true(rep.limb[l].found);
         kire_emphasis_metrics m;
         assert_int_equal(kire_emphasis_measure(&rep, &out, &m, &err), KIRE_OK);
-        double hand_dev = fmax(m.limb[0].max_path_dev_mm, m.limb[1].max_path_dev_mm);
-        double foot_dev = fmax(m.limb[2].max_path_dev_mm, m.limb[3].max_path_dev_mm);
+        double hand_dev = fmax(m.limb[0].p95_path_dev_mm, m.limb[1].p95_path_dev_mm);
+        double hand_max = fmax(m.limb[0].max_path_dev_mm, m.limb[1].max_path_dev_mm);
+        double foot_dev = fmax(m.limb[2].p95_path_dev_mm, m.limb[3].p95_path_dev_mm);
         print_message("%s: blocks %d/%d/%d/%d, hand peak %.2f->%.2f, path %.3f/%.3f mm, recon %.1f mm, "
                       "boundary %.1g m, bones %.1g m, slide %.3f->%.3f mm/frame\n",
                       mocap[i], m.limb[0].n_blocks, m.limb[1].n_blocks, m.limb[2].n_blocks, m.limb[3].n_blocks,
@@ -120,8 +121,14 @@ static void test_shared_mocap_targets(void **state)
         for (int l = 0; l < 2; l++)
             for (int k = 0; k < m.limb[l].n_blocks; k++)
                 if (m.limb[l].block[k].n_cp >= 3 && np < 4096) peaks[np++] = m.limb[l].block[k].peak_out;
+        /* On the input's C1 path (95 % of frames within 1 mm; where the cubic between two
+         * frames swings past the arm's full reach the arm stays straight: a few mm). */
         assert_true(hand_dev <= 1.0);
-        assert_true(foot_dev <= 5.0);
+        assert_true(hand_max <= 5.0);
+        assert_true(foot_dev <= 1.0);
+        for (int l = 0; l < KIRE_LIMB_COUNT; l++) assert_int_equal(m.limb[l].n_over_ceiling, 0);
+        assert_true(fmax(m.limb[0].peak_speed_out, m.limb[1].peak_speed_out) <=
+                    2.0 * fmax(m.limb[0].peak_speed_in, m.limb[1].peak_speed_in) + 1e-6);
         assert_true(m.boundary_pose_error_m <= 1e-6);
         assert_true(m.bone_length_change_m <= 1e-6);
         assert_true(m.foot_slide_out_mm <= m.foot_slide_in_mm + 1.0);
@@ -152,6 +159,200 @@ static void test_shared_mocap_targets(void **state)
     qsort(peaks, (size_t)np, sizeof *peaks, cmpd);
     print_message("median normalised time to peak speed over %d hand blocks: %.3f\n", np, peaks[np / 2]);
     assert_true(peaks[np / 2] <= 0.25);
+}
+
+/* A hand going round a circle (no stop, no sharp turn) whose speed dips every
+ * 0.5 s: the seed's rules make one long block; the beats cut it at each dip,
+ * at 24, 30 and 120 fps alike. */
+static int circle(double fps, float *x)
+{
+    int F = (int)floor(4.0 * fps) + 1;
+    const double T = 0.5, r = 0.25, w = 4.0; /* beat period s, radius m, mean angular speed rad/s */
+    for (int f = 0; f < F; f++) {
+        double t = f / fps, ph = w * (t + 0.7 * T / (2 * M_PI) * sin(2 * M_PI * t / T));
+        x[f * 3] = (float)(r * cos(ph));
+        x[f * 3 + 1] = (float)(r * sin(ph));
+        x[f * 3 + 2] = 0;
+    }
+    return F;
+}
+
+static void test_beats_on_continuous_motion(void **state)
+{
+    (void)state;
+    static float x[481 * 3];
+    static const double rates[] = {24, 30, 120};
+    for (int ri = 0; ri < 3; ri++) {
+        double fps = rates[ri];
+        int F = circle(fps, x);
+        kire_block_opts o;
+        kire_block_opts_default(&o);
+        kire_blocks seed, beats;
+        kire_error err;
+        o.segmentation = KIRE_SEG_SEED;
+        assert_int_equal(kire_segment_limb(x, F, 1 / fps, 0.0275, &o, &seed, &err), KIRE_OK);
+        o.segmentation = KIRE_SEG_BEATS;
+        assert_int_equal(kire_segment_limb(x, F, 1 / fps, 0.0275, &o, &beats, &err), KIRE_OK);
+        print_message("circle at %.0f fps: seed %d blocks, beats %d blocks\n", fps, seed.n_blocks, beats.n_blocks);
+        assert_true(seed.n_blocks <= 2);
+        /* speed minima at t = 0.25 + 0.5 k: each one a boundary within 2 frames at 30 fps, and nothing else inside */
+        int inner = 0;
+        for (int i = 0; i < beats.n_cp; i++) {
+            if (!beats.cp_boundary[i] || beats.cp_frame[i] == 0 || beats.cp_frame[i] == F - 1) continue;
+            double t = beats.cp_frame[i] / fps, k = round((t - 0.25) / 0.5);
+            if (fabs(t - (0.25 + 0.5 * k)) > 2 / 30.0 + 1e-9) fail_msg("a boundary at %.3f s, not at a speed dip", t);
+            inner++;
+        }
+        assert_int_equal(inner, 8); /* 0.25, 0.75, ..., 3.75 */
+        kire_blocks_free(&seed);
+        kire_blocks_free(&beats);
+    }
+}
+
+/* Fraction of a's boundary times (s) with one of b's within tol. */
+static double boundary_agreement(const kire_blocks *a, double dta, const kire_blocks *b, double dtb, double tol)
+{
+    int n = 0, hit = 0;
+    for (int i = 0; i < a->n_cp; i++) {
+        if (!a->cp_boundary[i]) continue;
+        n++;
+        for (int j = 0; j < b->n_cp; j++)
+            if (b->cp_boundary[j] && fabs(a->cp_frame[i] * dta - b->cp_frame[j] * dtb) <= tol) {
+                hit++;
+                break;
+            }
+    }
+    return n ? (double)hit / n : 1;
+}
+
+/* The same motion resampled to 24, 30 and 120 fps gives the same blocks, the
+ * snap shows per movement and the path is kept; on Kire's own demo motion
+ * and, when present, the shared mocap. */
+static void test_frame_rates_and_movements(void **state)
+{
+    (void)state;
+    const char *clips[] = {NULL, "bvh/bandai-namco/dataset-1_dance-short_normal_001.bvh", "bvh/cmu/131_03.bvh"};
+    for (int c = 0; c < 3; c++) {
+        kire_motion src;
+        kire_error err;
+        if (c == 0) assert_int_equal(kire_demo_motion(8, 30, &src, &err), KIRE_OK);
+        else if (!shared_path(clips[c])) continue;
+        else assert_int_equal(kire_bvh_read(shared_path(clips[c]), NULL, &src, &err), KIRE_OK);
+        kire_emphasis_report ref;
+        double dt_ref = 0;
+        static const double rates[] = {30, 24, 120};
+        for (int r = 0; r < 3; r++) {
+            kire_motion m, out;
+            assert_int_equal(kire_motion_resample(&src, rates[r], &m, &err), KIRE_OK);
+            kire_emphasis_opts o;
+            kire_emphasis_opts_default(&o);
+            kire_emphasis_report rep;
+            assert_int_equal(kire_emphasize(&m, &o, &out, &rep, &err), KIRE_OK);
+            kire_emphasis_metrics met;
+            assert_int_equal(kire_emphasis_measure(&rep, &out, &met, &err), KIRE_OK);
+            double in = 0, o_ = 0;
+            int n = 0;
+            for (int l = 0; l < 2; l++) {
+                in += met.limb[l].movement_peak_in * met.limb[l].n_movements;
+                o_ += met.limb[l].movement_peak_out * met.limb[l].n_movements;
+                n += met.limb[l].n_movements;
+                assert_true(met.limb[l].p95_path_dev_mm <= 1.0);
+                assert_int_equal(met.limb[l].n_over_ceiling, 0);
+            }
+            print_message("%s at %.0f fps: %d movements, time to peak %.2f -> %.2f, hand path p95 %.2f/%.2f mm\n",
+                          c ? clips[c] : "demo motion", rates[r], n, in / n, o_ / n, met.limb[0].p95_path_dev_mm,
+                          met.limb[1].p95_path_dev_mm);
+            assert_true(n >= 5);
+            assert_true(o_ / n <= 0.30);
+            assert_true(o_ / n <= in / n - 0.15);
+            if (r == 0) {
+                ref = rep;
+                dt_ref = m.frame_time;
+            } else {
+                for (int l = 0; l < 2; l++) {
+                    double a = boundary_agreement(&rep.limb[l].blocks, m.frame_time, &ref.limb[l].blocks, dt_ref, 2 / 30.0 + 1e-9);
+                    double b = boundary_agreement(&ref.limb[l].blocks, dt_ref, &rep.limb[l].blocks, m.frame_time, 2 / 30.0 + 1e-9);
+                    print_message("  %s boundaries within 2 frames of 30 fps: %.2f / %.2f\n", kire_limb_names[l], a, b);
+                    assert_true(a >= 0.85 && b >= 0.85);
+                }
+                kire_emphasis_report_free(&rep);
+            }
+            kire_emphasis_metrics_free(&met);
+            kire_motion_free(&out);
+            kire_motion_free(&m);
+        }
+        kire_emphasis_report_free(&ref);
+        kire_motion_free(&src);
+    }
+}
+
+/* The ceiling: with a tight one, blocks ease instead of spiking; off, they do not. */
+static void test_speed_ceiling(void **state)
+{
+    (void)state;
+    kire_motion in, out;
+    kire_error err;
+    assert_int_equal(kire_demo_motion(8, 30, &in, &err), KIRE_OK);
+    kire_emphasis_opts o;
+    kire_emphasis_opts_default(&o);
+    o.strength = 3;
+    o.ceiling = 0;
+    kire_emphasis_report rep;
+    kire_emphasis_metrics met;
+    assert_int_equal(kire_emphasize(&in, &o, &out, &rep, &err), KIRE_OK);
+    assert_int_equal(kire_emphasis_measure(&rep, &out, &met, &err), KIRE_OK);
+    double free_peak = fmax(met.limb[0].peak_speed_out, met.limb[1].peak_speed_out);
+    double in_peak = fmax(met.limb[0].peak_speed_in, met.limb[1].peak_speed_in);
+    assert_int_equal(rep.limb[0].n_limited + rep.limb[1].n_limited, 0);
+    kire_emphasis_metrics_free(&met);
+    kire_emphasis_report_free(&rep);
+    kire_motion_free(&out);
+    o.ceiling = 1.3;
+    assert_int_equal(kire_emphasize(&in, &o, &out, &rep, &err), KIRE_OK);
+    assert_int_equal(kire_emphasis_measure(&rep, &out, &met, &err), KIRE_OK);
+    double capped = fmax(met.limb[0].peak_speed_out, met.limb[1].peak_speed_out);
+    print_message("strength 3: fastest hand %.2f m/s in, %.2f without a ceiling, %.2f under 1.3x (%d blocks eased)\n", in_peak,
+                  free_peak, capped, rep.limb[0].n_limited + rep.limb[1].n_limited);
+    assert_true(free_peak > 1.3 * in_peak);
+    assert_true(capped <= 1.3 * in_peak * 1.001 + 1e-3);
+    assert_true(rep.limb[0].n_limited + rep.limb[1].n_limited > 0);
+    for (int l = 0; l < KIRE_LIMB_COUNT; l++) assert_int_equal(met.limb[l].n_over_ceiling, 0);
+    assert_true(met.boundary_pose_error_m <= 1e-6);
+    kire_emphasis_metrics_free(&met);
+    kire_emphasis_report_free(&rep);
+    kire_motion_free(&out);
+    /* An absolute limit below the motion's own speed never slows the input down. */
+    o.ceiling = 2;
+    o.hand_max_mps = 0.01;
+    assert_int_equal(kire_emphasize(&in, &o, &out, &rep, &err), KIRE_OK);
+    assert_int_equal(kire_emphasis_measure(&rep, &out, &met, &err), KIRE_OK);
+    assert_true(fmax(met.limb[0].peak_speed_out, met.limb[1].peak_speed_out) <= in_peak * 1.001 + 1e-3);
+    kire_emphasis_metrics_free(&met);
+    kire_emphasis_report_free(&rep);
+    kire_motion_free(&out);
+    kire_motion_free(&in);
+}
+
+/* Resampling keeps the duration and the poses at shared instants. */
+static void test_resample(void **state)
+{
+    (void)state;
+    kire_motion in, a, b;
+    kire_error err;
+    assert_int_equal(kire_demo_motion(2, 30, &in, &err), KIRE_OK);
+    assert_int_equal(kire_motion_resample(&in, 120, &a, &err), KIRE_OK);
+    assert_int_equal(a.n_frames, (in.n_frames - 1) * 4 + 1);
+    const int J = in.skel.n_joints;
+    for (int f = 0; f < in.n_frames; f++)
+        for (int j = 0; j < J * 4; j++)
+            assert_float_equal(a.local_rot[(size_t)f * 4 * J * 4 + j], in.local_rot[(size_t)f * J * 4 + j], 1e-5);
+    assert_int_equal(kire_motion_resample(&a, 30, &b, &err), KIRE_OK);
+    assert_int_equal(b.n_frames, in.n_frames);
+    for (size_t i = 0; i < (size_t)in.n_frames * J * 3; i++) assert_float_equal(b.local_pos[i], in.local_pos[i], 1e-5);
+    kire_motion_free(&a);
+    kire_motion_free(&b);
+    assert_int_equal(kire_motion_resample(&in, 0, &b, &err), KIRE_ERR_ARG);
+    kire_motion_free(&in);
 }
 
 /* Emphasis on Kire's own demo motion; options: holds, stepped output, the cartoon filter. */
@@ -243,6 +444,10 @@ int main(void)
         cmocka_unit_test(test_shared_mocap_targets),
         cmocka_unit_test(test_options_on_demo_motion),
         cmocka_unit_test(test_limbs_by_name),
+        cmocka_unit_test(test_beats_on_continuous_motion),
+        cmocka_unit_test(test_frame_rates_and_movements),
+        cmocka_unit_test(test_speed_ceiling),
+        cmocka_unit_test(test_resample),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

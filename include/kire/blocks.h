@@ -16,6 +16,15 @@
  *  4. the last frame closes the last block.
  * A block runs from one boundary to the next and holds both boundaries and
  * every sample between them as its control points.
+ *
+ * Beyond the paper (kire_segment_limb, the default): boundaries also at the
+ * motion's beats, the limb's speed minima, so continuous motion (no stop,
+ * no sharp turn) is cut into its movements too. That segmentation runs on
+ * the trajectory's C1 path resampled at 60 fps and maps back to the
+ * input's frames, so the same motion at 24, 30 or 120 fps gives the same
+ * blocks; a stop's end moves back to its last speed minimum (where the
+ * next movement really begins), and boundaries within 0.1 s of each other
+ * merge into the slowest of them.
  */
 #ifndef KIRE_BLOCKS_H
 #define KIRE_BLOCKS_H
@@ -44,10 +53,27 @@ typedef struct kire_limb {
 kire_status kire_limbs_find(const kire_skeleton *s, const char *override_spec, kire_limb limbs[KIRE_LIMB_COUNT],
                             int *n_found, kire_error *err);
 
+typedef enum kire_segmentation {
+    KIRE_SEG_BEATS = 0,      /* the seed's boundaries and the motion's beats (default) */
+    KIRE_SEG_SEED            /* the paper's rules alone */
+} kire_segmentation;
+
 typedef struct kire_block_opts {
     double spacing;          /* minimum sample spacing as a fraction of the limb's length (default 0.05) */
-    double still_seconds;    /* minimum still time (default 0.1 s) */
+    double still_seconds;    /* minimum still time (default 0.15 s) */
     double acute_deg;        /* angles below this are "acute" (default 90) */
+    kire_segmentation segmentation;
+    /* Beats: local minima of the limb's speed, smoothed by a Gaussian of
+     * beat_smooth_s seconds, whose prominence (how far the speed rises on
+     * both sides before it falls lower again) is at least beat_prominence
+     * (m/s) and beat_relative times the lower of the two rises' peaks; a
+     * beat closer than beat_min_s to a kept boundary is dropped, the more
+     * prominent ones being kept first. All in seconds and metres, so the
+     * same motion at 24, 30 or 120 fps gives the same blocks. */
+    double beat_smooth_s;    /* default 0.05 s */
+    double beat_min_s;       /* minimum block duration around a beat (default 0.2 s) */
+    double beat_prominence;  /* default 0.1 m/s */
+    double beat_relative;    /* default 0.25 */
 } kire_block_opts;
 
 void kire_block_opts_default(kire_block_opts *o);
@@ -69,9 +95,32 @@ kire_status kire_segment(const float *traj, int n_frames, double spacing_m, int 
                          kire_blocks *out, kire_error *err);
 void kire_blocks_free(kire_blocks *b);
 
+/* Speed of a trajectory traj[F][3] (m/s, central differences, frame_time
+ * seconds per frame) smoothed by a Gaussian of sigma_s seconds: speed[F]. */
+void kire_trajectory_speed(const float *traj, int n_frames, double frame_time, double sigma_s, double *speed);
+
+/* Frames of the beats of a smoothed speed[F] (see kire_block_opts), in time
+ * order, at least min_s apart; frames in keep[] (n_keep, may be 0) count as
+ * boundaries already there. Returns the count written to beats (capacity F). */
+int kire_speed_beats(const double *speed, int n_frames, double frame_time, const kire_block_opts *o, const int *keep,
+                     int n_keep, int *beats);
+
+/* A limb's segmentation with o's rules: the seed's (kire_segment, spacing in
+ * metres), then, unless o->segmentation is KIRE_SEG_SEED, a boundary control
+ * point at each beat that is not inside a stop. */
+kire_status kire_segment_limb(const float *traj, int n_frames, double frame_time, double spacing_m,
+                              const kire_block_opts *o, kire_blocks *out, kire_error *err);
+
 /* Per-frame effector trajectory of a limb: [F][3] world positions of the
  * end joint, minus the root joint's for hands. */
 void kire_limb_trajectory(const kire_motion *m, const float *world_pos, const kire_limb *l, int is_hand, float *traj);
+
+/* "The path" of a trajectory traj[F][3] between its frames: the C1 cubic
+ * through them (uniform Catmull-Rom, ends clamped), evaluated at the
+ * fractional frame t (clamped to [0, F-1]); at whole frames it is the
+ * trajectory itself. Hands are their trajectory relative to the shoulder
+ * (the limb's root joint) in world axes: what a viewer sees of the arm. */
+void kire_trajectory_at(const float *traj, int n_frames, double t, double out[3]);
 
 /* Reconstruction (seed step 4): per-frame positions from each block's
  * spline through its control points at their frame numbers (cubic Hermite,

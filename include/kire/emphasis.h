@@ -3,14 +3,28 @@
  * block's control-point frames move toward the block's start through a
  * monotone time map, so the path is covered early and eases into its end.
  *
- * The path is kept exactly: the effector is re-timed along its own original
- * trajectory (a monotone warp of time inside each block, through the moved
- * control points), never re-splined in space. The whole limb follows by
- * two-bone IK from the unchanged shoulder or hip, the elbow or knee keeping
- * its own (re-timed) bend direction; only the limb's joint rotations change,
- * so bone lengths stay exact and the skeleton, joint order and channels are
- * the input's. Block boundaries keep their frames and poses; strength 0
- * gives the input back.
+ * Blocks follow the motion's own beats (kire_segment_limb: the seed's stops
+ * and acute turns, plus the limb's speed minima), so each movement gets
+ * its own snap. The time map's exponent is the seed's 1 + 1.5 strength, or
+ * more where the block's own speed peak would stay later than
+ * 0.4 / (1 + strength) of it (a punch that accelerates to its end).
+ *
+ * The path is kept: the effector is re-timed along its own trajectory —
+ * the hand relative to its shoulder (the limb's root joint) in world axes,
+ * the foot in the world — between frames the C1 cubic through them
+ * (kire_trajectory_at), never re-splined in space. The whole limb follows
+ * by two-bone IK from the unchanged shoulder or hip, the elbow or knee
+ * keeping its own (re-timed) bend direction; only the limb's joint
+ * rotations change, so bone lengths stay exact and the skeleton, joint
+ * order and channels are the input's. Where the cubic between two frames
+ * swings past the limb's full reach the limb stays straight (a few mm at
+ * most). Block boundaries keep their frames and poses; strength 0 gives the
+ * input back. Feet are re-timed only while airborne.
+ *
+ * The ceiling: a re-timed block's peak speed stays under a multiple of its
+ * own input peak and a limit per limb; where it would not, that block's
+ * re-timing eases toward the input until it fits (feet likewise stay
+ * within reach of the hip).
  *
  * Beyond the paper: the Cartoon Animation Filter (Wang et al. 2006,
  * x* = x - A * sigma^2 * (x convolved with the Laplacian of a Gaussian):
@@ -36,6 +50,15 @@ typedef struct kire_emphasis_opts {
     double cartoon_sigma;     /* its Gaussian, seconds (default 0.05) */
     double hold;              /* stretch stops by this fraction of their length (0 = off) */
     int step;                 /* 1 = every frame, 2 = on twos, 3 = on threes */
+    /* The ceiling: in each re-timed block the limb's peak speed (the hand
+     * relative to its shoulder, the foot in the world) stays at most
+     * ceiling times the block's own input peak, and at most the limb's
+     * limit (or the input's own peak where that is faster already); where
+     * it would go faster, that block's re-timing is eased toward the input
+     * until it fits. 0 = no ceiling. */
+    double ceiling;           /* default 2 */
+    double hand_max_mps;      /* default 12 m/s (a fast punch: 8-12 m/s) */
+    double foot_max_mps;      /* default 16 m/s (a martial-arts kick: 12-16 m/s) */
 } kire_emphasis_opts;
 
 void kire_emphasis_opts_default(kire_emphasis_opts *o);
@@ -51,6 +74,9 @@ typedef struct kire_limb_report {
     kire_blocks blocks;       /* segmentation of the (held) input */
     float *cp_new_frame;      /* [n_cp] control-point frames after emphasis */
     float *warp;              /* [F] for each output frame, the source time it shows (frames) */
+    double ceiling, limit_mps; /* the ceiling in force: multiple of the input's peak, absolute m/s */
+    int n_limited;            /* re-timed blocks the ceiling eased */
+    int n_retimed;            /* blocks (or, for feet, airborne runs) re-timed */
 } kire_limb_report;
 
 typedef struct kire_emphasis_report {
@@ -77,7 +103,16 @@ typedef struct kire_limb_metrics {
     int n_blocks, n_motion_blocks;  /* motion blocks: 3 or more control points */
     kire_block_metrics *block;
     double median_peak_in, median_peak_out, median_cover25_in, median_cover25_out;
-    double max_path_dev_mm;
+    /* The path: each output frame's distance from the input's path (the
+     * C1 cubic through its frames, kire_trajectory_at) within its block. */
+    double max_path_dev_mm, p95_path_dev_mm;
+    /* Per movement, independent of Kire's blocks: segments between the
+     * input's local minima of speed (smoothed 0.05 s, segments under 0.1 s
+     * merged), median normalised time to peak speed before and after. */
+    int n_movements;
+    double movement_peak_in, movement_peak_out;
+    double peak_speed_in, peak_speed_out; /* fastest frame, m/s */
+    int n_over_ceiling;             /* re-timed blocks whose output peak is above their ceiling */
     double reconstruction_rms_mm;   /* reconstruction (no emphasis) vs the trajectory */
 } kire_limb_metrics;
 

@@ -63,6 +63,10 @@ kire_status kire_motion_alloc(kire_motion *m, const kire_skeleton *skel, int n_f
                               kire_error *err);
 void kire_motion_free(kire_motion *m);
 kire_status kire_motion_copy(kire_motion *dst, const kire_motion *src, kire_error *err);
+/* The same motion at another frame rate: output frame k is the input at
+ * time k / fps (positions linear, rotations slerped between the two nearest
+ * input frames), over the input's duration. */
+kire_status kire_motion_resample(const kire_motion *in, double fps, kire_motion *out, kire_error *err);
 
 /* Forward kinematics: world positions [F][J][3] and, if world_rot is
  * non-NULL, world rotations [F][J][4]. Caller allocates. */

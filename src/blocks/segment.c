@@ -3,6 +3,7 @@
  * their reconstruction (seed step 4).
  */
 #include "kire/blocks.h"
+#include "path.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -13,6 +14,11 @@ void kire_block_opts_default(kire_block_opts *o)
     o->spacing = 0.05;
     o->still_seconds = 0.15;
     o->acute_deg = 90;
+    o->segmentation = KIRE_SEG_BEATS;
+    o->beat_smooth_s = 0.05;
+    o->beat_min_s = 0.2;
+    o->beat_prominence = 0.1;
+    o->beat_relative = 0.25;
 }
 
 void kire_blocks_free(kire_blocks *b)
@@ -48,6 +54,13 @@ kire_status kire_segment(const float *x, int F, double spacing, int still, doubl
         kire_blocks_free(b);
         return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory segmenting");
     }
+    /* stop_end[i]: control point i is the extra boundary at the end of a stop
+     * (frame f-1), not a sample. */
+    unsigned char *stop_end = calloc(cap, 1);
+    if (!stop_end) {
+        kire_blocks_free(b);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory segmenting");
+    }
     int n = 0;
 #define ADD(f, bnd)                                                  \
     do {                                                             \
@@ -63,7 +76,10 @@ kire_status kire_segment(const float *x, int F, double spacing, int still, doubl
         if (f - last >= still) {
             /* 2(b). it stood still: the previous sample and frame f-1 are boundaries */
             b->cp_boundary[n - 1] = 1;
-            if (f - 1 > last) ADD(f - 1, 1);
+            if (f - 1 > last) {
+                stop_end[n] = 1;
+                ADD(f - 1, 1);
+            }
         }
         ADD(f, 0); /* 2(a). a sample */
         last = f;
@@ -71,16 +87,20 @@ kire_status kire_segment(const float *x, int F, double spacing, int still, doubl
     if (b->cp_frame[n - 1] != F - 1) ADD(F - 1, 1);
     b->cp_boundary[n - 1] = 1; /* the end closes the last block */
 #undef ADD
-    /* 2(c). a sample whose angle with its neighbouring samples is acute. */
+    /* 2(c). a sample whose angle with its neighbouring samples is acute (the
+     * extra boundary that ends a stop lies within the spacing of the stop's
+     * sample: the neighbour before it is that sample). */
     double cos_acute = cos(acute_deg * M_PI / 180.0);
     unsigned char *turn = calloc((size_t)n, 1);
     if (!turn) {
+        free(stop_end);
         kire_blocks_free(b);
         return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory segmenting");
     }
     for (int i = 1; i + 1 < n; i++) {
         if (b->cp_boundary[i]) continue;
-        const float *p = b->cp_pos[i], *a = b->cp_pos[i - 1], *c = b->cp_pos[i + 1];
+        int ia = stop_end[i - 1] && i >= 2 ? i - 2 : i - 1;
+        const float *p = b->cp_pos[i], *a = b->cp_pos[ia], *c = b->cp_pos[i + 1];
         double u[3] = {a[0] - p[0], a[1] - p[1], a[2] - p[2]}, v[3] = {c[0] - p[0], c[1] - p[1], c[2] - p[2]};
         double nu = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]), nv = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         if (nu < 1e-12 || nv < 1e-12) continue;
@@ -90,6 +110,7 @@ kire_status kire_segment(const float *x, int F, double spacing, int still, doubl
     for (int i = 0; i < n; i++)
         if (turn[i]) b->cp_boundary[i] = 1;
     free(turn);
+    free(stop_end);
     b->n_cp = n;
     /* 3. blocks from boundary to boundary */
     int nb = 0;
@@ -156,3 +177,5 @@ void kire_blocks_reconstruct(const kire_blocks *b, int F, float *out)
         }
     }
 }
+
+void kire_trajectory_at(const float *x, int F, double t, double out[3]) { kire_path_at(x, F, t, out); }

@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <math.h>
@@ -89,6 +90,7 @@ static void print_help(void)
            "  kire convert INPUT -o OUT.bvh [options]      video to character motion (BVH)\n"
            "  kire emphasize IN.bvh -o OUT.bvh [--strength S] [emphasis options]   kire emphasis on any BVH\n"
            "  kire blocks INPUT [--plot OUT.png] [--stats OUT.json]  motion blocks of a BVH or video\n"
+           "  kire resample IN.bvh -o OUT.bvh --fps N      the same motion at another frame rate\n"
            "  kire landmarks INPUT -o OUT.json [options]   3D body landmarks per frame\n"
            "  kire score --truth T.json (--bvh B.bvh | --landmarks L.json)  errors against ground truth (JSON)\n"
            "  kire render-demo -o OUT.mp4 [--truth T.json] [--truth-bvh T.bvh] [--seconds S] [--size WxH]\n"
@@ -124,6 +126,9 @@ static void print_help(void)
            "  --cartoon A           anticipation and follow-through (Cartoon Animation Filter amount)\n"
            "  --step 1|2|3          every frame, on twos, on threes\n"
            "  --spacing F, --still SEC  segmentation: sample spacing (fraction of limb length), still time\n"
+           "  --segmentation beats|seed  blocks also at the motion's beats (default), or the paper's rules alone\n"
+           "  --ceiling X           a re-timed block's peak speed at most X times the input's (default 2, 0 off)\n"
+           "  --max-hand-speed V, --max-foot-speed V  and at most V m/s (default 12 and 16)\n"
            "  --limbs SPEC          joints of unusual skeletons: left_hand=A,B,C;right_foot=D,E,F\n"
            "  --stats OUT.json, --plot OUT.png  (emphasize, blocks) numbers and pictures\n"
            "  -q, --quiet           no progress bar or summary\n"
@@ -156,7 +161,8 @@ static int parse_emphasis(int argc, char **argv, int *i, kire_emphasis_opts *e, 
 {
     const char *a = argv[*i], *val = *i + 1 < argc ? argv[*i + 1] : NULL;
     double d;
-    static const char *const num_opts[] = {"--strength", "--emphasis", "--hold", "--cartoon", "--step", "--spacing", "--still", NULL};
+    static const char *const num_opts[] = {"--strength", "--emphasis", "--hold", "--cartoon", "--step", "--spacing", "--still",
+                                           "--ceiling", "--max-hand-speed", "--max-foot-speed", NULL};
     int is_num = 0;
     for (int k = 0; num_opts[k]; k++) is_num |= !strcmp(a, num_opts[k]);
     if (is_num) {
@@ -175,6 +181,14 @@ static int parse_emphasis(int argc, char **argv, int *i, kire_emphasis_opts *e, 
         } else if (!strcmp(a, "--step")) {
             if (d != 1 && d != 2 && d != 3) return 100 + usage_error("--step must be 1, 2 (on twos) or 3 (on threes), not '%s'", val);
             e->step = (int)d;
+        } else if (!strcmp(a, "--ceiling")) {
+            if (!(d == 0 || (d >= 1 && d <= 10)))
+                return 100 + usage_error("--ceiling is 0 (off) or 1..10 times the input's peak speed, not '%s'", val);
+            e->ceiling = d;
+        } else if (!strcmp(a, "--max-hand-speed") || !strcmp(a, "--max-foot-speed")) {
+            if (!(d > 0 && d <= 100)) return 100 + usage_error("speed limits are in m/s (0..100), not '%s'", val);
+            if (a[6] == 'h') e->hand_max_mps = d;
+            else e->foot_max_mps = d;
         } else if (!strcmp(a, "--spacing")) {
             if (d <= 0 || d > 1) return 100 + usage_error("--spacing is a fraction of the limb length (0..1), not '%s'", val);
             e->blocks.spacing = d;
@@ -185,12 +199,26 @@ static int parse_emphasis(int argc, char **argv, int *i, kire_emphasis_opts *e, 
         *on = 1;
         return 1;
     }
+    if (!strcmp(a, "--segmentation")) {
+        if (!val) return 100 + usage_error("option %s needs a value", a);
+        if (!strcmp(val, "beats")) e->blocks.segmentation = KIRE_SEG_BEATS;
+        else if (!strcmp(val, "seed")) e->blocks.segmentation = KIRE_SEG_SEED;
+        else return 100 + usage_error("--segmentation must be beats or seed, not '%s'", val);
+        (*i)++;
+        *on = 1;
+        return 1;
+    }
     if (!strcmp(a, "--preset")) {
         if (!val) return 100 + usage_error("option %s needs a value", a);
         kire_error err;
-        kire_block_opts keep = e->blocks;
+        kire_emphasis_opts keep = *e; /* a preset sets strength, holds, cartoon and steps only */
         if (kire_emphasis_preset(val, e, &err)) return 100 + fail(&err);
-        e->blocks = keep;
+        e->blocks = keep.blocks;
+        e->ceiling = keep.ceiling;
+        e->hand_max_mps = keep.hand_max_mps;
+        e->foot_max_mps = keep.foot_max_mps;
+        e->limbs = keep.limbs;
+        e->limb_mask = keep.limb_mask;
         (*i)++;
         *on = 1;
         return 1;
@@ -536,9 +564,12 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
                 fprintf(stderr, "kire: %s: not found (name it with --limbs)\n", kire_limb_names[l]);
                 continue;
             }
-            fprintf(stderr, "kire: %-10s %3d blocks (%d moving), time to peak speed %.2f -> %.2f, path kept within %.2f mm\n",
-                    kire_limb_names[l], lm->n_blocks, lm->n_motion_blocks, lm->median_peak_in, lm->median_peak_out,
-                    lm->max_path_dev_mm);
+            fprintf(stderr,
+                    "kire: %-10s %3d blocks (%d moving, %d eased to the ceiling), per movement time to peak %.2f -> %.2f "
+                    "(%d), path within %.2f mm (95 %%, max %.2f), fastest %.1f -> %.1f m/s\n",
+                    kire_limb_names[l], lm->n_blocks, lm->n_motion_blocks, rep.limb[l].n_limited, lm->movement_peak_in,
+                    lm->movement_peak_out, lm->n_movements, lm->p95_path_dev_mm, lm->max_path_dev_mm, lm->peak_speed_in,
+                    lm->peak_speed_out);
         }
         if (out) fprintf(stderr, "kire: %d frames -> %s\n", em.n_frames, out);
     }
@@ -632,6 +663,54 @@ static int cmd_render_demo(int argc, char **argv)
     return 0;
 }
 
+/* 1 if the two paths name the same existing file. */
+static int same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    return stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+/* kire resample IN.bvh -o OUT.bvh --fps N */
+static int cmd_resample(int argc, char **argv)
+{
+    const char *in = NULL, *out = NULL;
+    double fps = 0;
+    int force = 0;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "-o") || !strcmp(a, "--output") || !strcmp(a, "--fps")) {
+            if (!val) return usage_error("option %s needs a value", a);
+            if (strcmp(a, "--fps")) out = argv[++i];
+            else if (!parse_double(argv[++i], &fps) || !(fps >= 1 && fps <= 1000))
+                return usage_error("--fps needs a frame rate from 1 to 1000, not '%s'", val);
+        } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
+            force = 1;
+        } else if (a[0] == '-' && a[1]) {
+            return usage_error("unknown option %s", a);
+        } else if (!in) {
+            in = a;
+        } else {
+            return usage_error("unexpected argument '%s'", a);
+        }
+    }
+    if (!in) return usage_error("%s needs an input BVH file", argv[1]);
+    if (!out) return usage_error("%s needs an output: -o OUT.bvh", argv[1]);
+    if (fps <= 0) return usage_error("%s needs the new frame rate: --fps N (for example --fps 30)", argv[1]);
+    if (same_file(in, out)) return usage_error("the output %s is the input: write the resampled motion to a new file", out);
+    kire_error err;
+    kire_error_clear(&err);
+    if (kire_output_check(out, force, &err)) return fail(&err);
+    kire_motion m, r;
+    if (kire_bvh_read(in, NULL, &m, &err)) return fail(&err);
+    kire_status st = kire_motion_resample(&m, fps, &r, &err);
+    kire_motion_free(&m);
+    if (st) return fail(&err);
+    kire_bvh_write_opts wo = {0, force};
+    st = kire_bvh_write(out, &r, &wo, &err);
+    kire_motion_free(&r);
+    return st ? fail(&err) : 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2 || !strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
@@ -648,5 +727,6 @@ int main(int argc, char **argv)
     if (!strcmp(argv[1], "emphasize")) return cmd_emphasize_or_blocks(argc, argv, 0);
     if (!strcmp(argv[1], "score")) return cmd_score(argc, argv);
     if (!strcmp(argv[1], "blocks")) return cmd_emphasize_or_blocks(argc, argv, 1);
+    if (!strcmp(argv[1], "resample")) return cmd_resample(argc, argv);
     return usage_error("unknown command '%s'", argv[1]);
 }

@@ -35,6 +35,8 @@ kire_status kire_emphasis_write_stats(const char *path, int overwrite, const cha
     jstr(f, source);
     fprintf(f, ",\n\"frames\": %d,\n\"fps\": %.6g,\n\"strength\": %.6g,\n\"hold\": %.6g,\n\"cartoon\": %.6g,\n\"step\": %d,\n",
             b->n_frames, 1.0 / b->frame_time, o->strength, o->hold, o->cartoon, o->step);
+    fprintf(f, "\"segmentation\": \"%s\",\n\"ceiling\": %.6g,\n\"max_hand_speed_mps\": %.6g,\n\"max_foot_speed_mps\": %.6g,\n",
+            o->blocks.segmentation == KIRE_SEG_SEED ? "seed" : "beats", o->ceiling, o->hand_max_mps, o->foot_max_mps);
     fprintf(f, "\"boundary_pose_error_m\": ");
     jnum(f, m->boundary_pose_error_m);
     fprintf(f, ",\n\"bone_length_change_m\": ");
@@ -68,6 +70,18 @@ kire_status kire_emphasis_write_stats(const char *path, int overwrite, const cha
         jnum(f, lm->median_cover25_out);
         fputs(", \"max_path_deviation_mm\": ", f);
         jnum(f, lm->max_path_dev_mm);
+        fputs(", \"p95_path_deviation_mm\": ", f);
+        jnum(f, lm->p95_path_dev_mm);
+        fprintf(f, ",\n  \"blocks_retimed\": %d, \"blocks_eased\": %d, \"blocks_over_ceiling\": %d, \"peak_speed_in_mps\": ",
+                lr->n_retimed, lr->n_limited, lm->n_over_ceiling);
+        jnum(f, lm->peak_speed_in);
+        fputs(", \"peak_speed_out_mps\": ", f);
+        jnum(f, lm->peak_speed_out);
+        fprintf(f, ",\n  \"movements\": {\"count\": %d, \"median_peak_in\": ", lm->n_movements);
+        jnum(f, lm->movement_peak_in);
+        fputs(", \"median_peak_out\": ", f);
+        jnum(f, lm->movement_peak_out);
+        fputs("}", f);
         fputs(", \"reconstruction_rms_mm\": ", f);
         jnum(f, lm->reconstruction_rms_mm);
         fputs(",\n  \"blocks\": [", f);

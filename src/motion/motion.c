@@ -1,6 +1,7 @@
 /* motion.c — skeleton and motion storage, copying, forward kinematics. */
 #include "kire/motion.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -146,4 +147,34 @@ void kire_motion_fk_ends(const kire_motion *m, const float *wp, const float *wr,
             kire_quat_rotate(&wr[i * 4], m->skel.end_offset[j], v);
             for (int c = 0; c < 3; c++) ep[i * 3 + c] = wp[i * 3 + c] + v[c];
         }
+}
+
+kire_status kire_motion_resample(const kire_motion *in, double fps, kire_motion *out, kire_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (!(fps >= 1 && fps <= 1000)) return kire_error_set(err, KIRE_ERR_ARG, "frame rate must be between 1 and 1000 fps");
+    if (in->n_frames < 1) return kire_error_set(err, KIRE_ERR_ARG, "the motion has no frames");
+    const int J = in->skel.n_joints, F = in->n_frames;
+    double duration = (F - 1) * in->frame_time;
+    int n = (int)floor(duration * fps + 1e-6) + 1;
+    kire_status st = kire_motion_alloc(out, &in->skel, n, 1.0 / fps, err);
+    if (st) return st;
+    out->file_unit = in->file_unit;
+    for (int k = 0; k < n; k++) {
+        double t = in->frame_time > 0 ? k / fps / in->frame_time : 0; /* in input frames */
+        int f0 = (int)floor(t);
+        if (f0 > F - 1) f0 = F - 1;
+        int f1 = f0 + 1 < F ? f0 + 1 : f0;
+        float a = (float)(t - f0);
+        if (a < 0) a = 0;
+        if (a > 1) a = 1;
+        for (int j = 0; j < J; j++) {
+            size_t i0 = (size_t)f0 * J + j, i1 = (size_t)f1 * J + j, io = (size_t)k * J + j;
+            for (int c = 0; c < 3; c++)
+                out->local_pos[io * 3 + c] = in->local_pos[i0 * 3 + c] + a * (in->local_pos[i1 * 3 + c] - in->local_pos[i0 * 3 + c]);
+            if (a <= 0 || f1 == f0) memcpy(&out->local_rot[io * 4], &in->local_rot[i0 * 4], 4 * sizeof(float));
+            else kire_quat_slerp(&in->local_rot[i0 * 4], &in->local_rot[i1 * 4], a, &out->local_rot[io * 4]);
+        }
+    }
+    return KIRE_OK;
 }

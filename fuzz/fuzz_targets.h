@@ -14,6 +14,7 @@
 
 #include "kire/bvh.h"
 #include "kire/json.h"
+#include "kire/mmd.h"
 #include "kire/nn.h"
 
 static inline int fuzz_bvh(const uint8_t *data, size_t size)
@@ -63,6 +64,44 @@ static inline int fuzz_json(const uint8_t *data, size_t size)
         const kire_json *fr = kire_json_get(j, "frames");
         for (size_t i = 0; fr && i < fr->n; i++) (void)kire_json_num(kire_json_get(&fr->child[i], "time"), 0);
         kire_json_free(j);
+    }
+    return 0;
+}
+
+/* VMD: a file that parses must also write back and pose the standard model. */
+static inline int fuzz_vmd(const uint8_t *data, size_t size)
+{
+    kire_vmd v;
+    kire_error err;
+    if (kire_vmd_parse(data, size, "fuzz.vmd", &v, &err) == KIRE_OK) {
+        FILE *f = fopen("/dev/null", "w");
+        if (f) {
+            kire_vmd_write_stream(f, &v, &err);
+            fclose(f);
+        }
+        kire_mmd_model m;
+        if (v.n_bone_keys < 10000 && kire_mmd_model_standard(&m, &err) == KIRE_OK) {
+            float *wp = malloc((size_t)m.n_bones * 3 * sizeof(float));
+            if (wp) kire_mmd_pose(&m, &v, v.n_bone_keys ? v.bone_keys[0].frame : 0, wp, &err);
+            free(wp);
+            kire_mmd_model_free(&m);
+        }
+        kire_vmd_free(&v);
+    }
+    return 0;
+}
+
+/* PMX / PMD: a model that parses must pose under an empty motion. */
+static inline int fuzz_pmx(const uint8_t *data, size_t size)
+{
+    kire_mmd_model m;
+    kire_error err;
+    if (kire_mmd_model_parse(data, size, "fuzz.pmx", &m, &err) == KIRE_OK) {
+        kire_vmd v = {0};
+        float *wp = malloc((size_t)(m.n_bones + 1) * 3 * sizeof(float));
+        if (wp) kire_mmd_pose(&m, &v, 0, wp, &err);
+        free(wp);
+        kire_mmd_model_free(&m);
     }
     return 0;
 }

@@ -19,9 +19,11 @@ CF="-O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -
 clang $CF fuzz/fuzz_bvh.c src/core/error.c src/io/bvh.c src/io/atomic.c src/motion/*.c -lm -o "$B/fuzz_bvh"
 clang $CF fuzz/fuzz_tflite.c src/core/error.c src/nn/*.c -lm -o "$B/fuzz_tflite"
 clang $CF fuzz/fuzz_json.c src/core/error.c src/io/json.c -lm -o "$B/fuzz_json"
+clang $CF fuzz/fuzz_vmd.c src/core/error.c src/io/vmd.c src/io/pmx.c src/io/sjis.c src/io/atomic.c src/mmd/standard.c src/mmd/pose.c src/motion/*.c -lm -o "$B/fuzz_vmd"
+clang $CF fuzz/fuzz_pmx.c src/core/error.c src/io/pmx.c src/io/vmd.c src/io/sjis.c src/io/atomic.c src/mmd/standard.c src/mmd/pose.c src/motion/*.c -lm -o "$B/fuzz_pmx"
 echo "| target | seconds | executions | executions/s | crashes saved |"
 echo "|---|---|---|---|---|"
-for t in bvh tflite json; do
+for t in bvh tflite json vmd pmx; do
   work=$(mktemp -d)
   cp fuzz/corpus/$t/* "$work/" 2>/dev/null || true
   [[ $t == tflite ]] && cp models/pose_detection.tflite "$work/" 

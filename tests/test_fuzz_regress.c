@@ -44,6 +44,8 @@ static void replay(const char *name, int (*fn)(const uint8_t *, size_t), int nee
 
 static void test_bvh_inputs(void **s) { (void)s; replay("bvh", fuzz_bvh, 1); }
 static void test_json_inputs(void **s) { (void)s; replay("json", fuzz_json, 1); }
+static void test_vmd_inputs(void **s) { (void)s; replay("vmd", fuzz_vmd, 1); }
+static void test_pmx_inputs(void **s) { (void)s; replay("pmx", fuzz_pmx, 1); }
 
 /* Model files are not kept in git (they come from npm): the saved crash inputs, if
  * any, plus the installed detector and its truncations. */
@@ -66,6 +68,8 @@ int main(void)
         cmocka_unit_test(test_bvh_inputs),
         cmocka_unit_test(test_tflite_inputs),
         cmocka_unit_test(test_json_inputs),
+        cmocka_unit_test(test_vmd_inputs),
+        cmocka_unit_test(test_pmx_inputs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

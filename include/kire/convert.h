@@ -1,6 +1,6 @@
 /*
  * kire/convert.h — the whole pipeline as one call: video -> landmarks ->
- * skeleton motion -> BVH, with the optional side outputs (landmark JSON,
+ * skeleton motion -> BVH or VMD (MikuMikuDance), with the optional side outputs (landmark JSON,
  * an overlay video of the fitted skeleton). All outputs are committed
  * together at the end, so a failure leaves none of them behind.
  */
@@ -10,6 +10,7 @@
 #include "kire/emphasis.h"
 #include "kire/fit.h"
 #include "kire/landmarks.h"
+#include "kire/mmd.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -25,7 +26,12 @@ typedef struct kire_convert_opts {
     int in_place;                /* keep the hips over the origin (no travel) */
     int emphasize;               /* apply kire emphasis before writing */
     kire_emphasis_opts emphasis;
+    int format;                  /* KIRE_FORMAT_AUTO (from the output's extension: .vmd or else BVH), _BVH, _VMD */
+    const char *mmd_model;       /* VMD: the target model (.pmx/.pmd); NULL = the built-in standard model */
+    kire_mmd_export_opts mmd;    /* VMD: scale, FK legs */
 } kire_convert_opts;
+
+enum { KIRE_FORMAT_AUTO = 0, KIRE_FORMAT_BVH, KIRE_FORMAT_VMD };
 
 void kire_convert_opts_default(kire_convert_opts *o);
 
@@ -37,10 +43,18 @@ typedef struct kire_convert_summary {
     double reproj_px;            /* mean distance of the fitted skeleton's projected limb joints from the
                                     image landmarks (12 joints, frames with a person), pixels */
     double seconds;              /* wall time of the whole call */
+    int format;                  /* what was written: KIRE_FORMAT_BVH or _VMD */
+    kire_mmd_export_info mmd;    /* VMD: scale, frames, bones, leg IK */
 } kire_convert_summary;
 
 kire_status kire_convert(const char *input, const char *bvh_out, const kire_convert_opts *opts,
                          kire_convert_summary *sum, kire_error *err);
+
+/* A BVH (any humanoid skeleton) to VMD, or to an emphasised BVH: as
+ * kire_convert after the fit. For VMD a skeleton other than Kire's is first
+ * retargeted onto Kire's (kire_fit_retarget). */
+kire_status kire_convert_bvh(const char *input, const char *out, const kire_convert_opts *opts,
+                             kire_convert_summary *sum, kire_error *err);
 
 /* Video to fitted motion in memory (the first two stages of kire_convert). */
 kire_status kire_motion_from_video(const char *input, const kire_track_opts *track, const kire_fit_opts *fit,

@@ -9,31 +9,35 @@
 const char *const kire_limb_names[KIRE_LIMB_COUNT] = {"left_hand", "right_hand", "left_foot", "right_foot"};
 
 /* Candidate (root, mid, end) names per limb, by convention. */
-static const char *const candidates[KIRE_LIMB_COUNT][6][3] = {
+static const char *const candidates[KIRE_LIMB_COUNT][7][3] = {
     {{"LeftArm", "LeftForeArm", "LeftHand"},        /* Kire, Mixamo, many */
      {"LeftShoulder", "LeftElbow", "LeftWrist"},    /* CMU */
      {"lShldr", "lForeArm", "lHand"},               /* Daz / Poser (CMU salsa) */
      {"UpperArm_L", "LowerArm_L", "Hand_L"},        /* Bandai Namco */
      {"L_UpperArm", "L_Forearm", "L_Hand"},
-     {"upperarm_l", "lowerarm_l", "hand_l"}},       /* Unreal */
+     {"upperarm_l", "lowerarm_l", "hand_l"},        /* Unreal */
+     {"左腕", "左ひじ", "左手首"}},                   /* MMD (twist bones folded: kire_mmd_to_motion) */
     {{"RightArm", "RightForeArm", "RightHand"},
      {"RightShoulder", "RightElbow", "RightWrist"},
      {"rShldr", "rForeArm", "rHand"},
      {"UpperArm_R", "LowerArm_R", "Hand_R"},
      {"R_UpperArm", "R_Forearm", "R_Hand"},
-     {"upperarm_r", "lowerarm_r", "hand_r"}},
+     {"upperarm_r", "lowerarm_r", "hand_r"},
+     {"右腕", "右ひじ", "右手首"}},
     {{"LeftUpLeg", "LeftLeg", "LeftFoot"},
      {"LeftHip", "LeftKnee", "LeftAnkle"},
      {"lThigh", "lShin", "lFoot"},
      {"UpperLeg_L", "LowerLeg_L", "Foot_L"},
      {"L_Thigh", "L_Calf", "L_Foot"},
-     {"thigh_l", "calf_l", "foot_l"}},
+     {"thigh_l", "calf_l", "foot_l"},
+     {"左足", "左ひざ", "左足首"}},
     {{"RightUpLeg", "RightLeg", "RightFoot"},
      {"RightHip", "RightKnee", "RightAnkle"},
      {"rThigh", "rShin", "rFoot"},
      {"UpperLeg_R", "LowerLeg_R", "Foot_R"},
      {"R_Thigh", "R_Calf", "R_Foot"},
-     {"thigh_r", "calf_r", "foot_r"}},
+     {"thigh_r", "calf_r", "foot_r"},
+     {"右足", "右ひざ", "右足首"}},
 };
 
 /* Joint by name, ignoring a namespace prefix ("mixamorig:") and case. */
@@ -59,7 +63,7 @@ kire_status kire_limbs_find(const kire_skeleton *s, const char *spec, kire_limb 
     int found = 0;
     for (int l = 0; l < KIRE_LIMB_COUNT; l++) {
         limbs[l].root = limbs[l].mid = limbs[l].end = -1;
-        for (int c = 0; c < 6; c++) {
+        for (int c = 0; c < 7; c++) {
             int r = find_joint(s, candidates[l][c][0], strlen(candidates[l][c][0]));
             int m = find_joint(s, candidates[l][c][1], strlen(candidates[l][c][1]));
             int e = find_joint(s, candidates[l][c][2], strlen(candidates[l][c][2]));

@@ -69,6 +69,9 @@ static int progress_cb(void *user, const kire_progress *p)
     return 0;
 }
 
+static int ends_with(const char *s, const char *suf);
+static int same_file(const char *a, const char *b);
+
 static int fail(const kire_error *e)
 {
     fprintf(stderr, "kire: %s\n", e->msg);
@@ -87,8 +90,9 @@ static void print_help(void)
 {
     printf("kire %s — video of a person to punchy 3D character motion\n\n"
            "usage:\n"
-           "  kire convert INPUT -o OUT.bvh [options]      video to character motion (BVH)\n"
-           "  kire emphasize IN.bvh -o OUT.bvh [--strength S] [emphasis options]   kire emphasis on any BVH\n"
+           "  kire convert INPUT -o OUT.bvh|OUT.vmd [options]  video (or a BVH) to character motion\n"
+           "  kire emphasize IN.bvh|IN.vmd -o OUT.bvh|OUT.vmd [--pmx MODEL] [--strength S] [emphasis options]\n"
+           "                                               kire emphasis on any BVH or MMD motion\n"
            "  kire blocks INPUT [--plot OUT.png] [--stats OUT.json]  motion blocks of a BVH or video\n"
            "  kire resample IN.bvh -o OUT.bvh --fps N      the same motion at another frame rate\n"
            "  kire landmarks INPUT -o OUT.json [options]   3D body landmarks per frame\n"
@@ -118,6 +122,10 @@ static void print_help(void)
            "  --smooth LO:HI        smoothing cutoffs (Hz) of a still and of a fast point (default 1:6)\n"
            "  --reproj-weight W     0..1: how far points move onto the image landmarks (default 0.5)\n"
            "  --units cm|m          BVH length unit (default cm)\n"
+           "  --format bvh|vmd      output format (default: from the extension; .vmd is MikuMikuDance)\n"
+           "  --pmx MODEL           VMD: the model to fit (.pmx or .pmd; default a standard MMD model)\n"
+           "  --mmd-scale M         VMD: metres per MMD unit (default: from the model's leg length)\n"
+           "  --fk-legs             VMD: legs as FK keys, leg IK turned off (default: 足ＩＫ keys, MMD's IK)\n"
            "  --in-place            keep the hips over the origin (no travel)\n"
            "emphasis (convert, emphasize, blocks):\n"
            "  --emphasis S, --strength S  snap toward each block's start: 0 none, 1 default, up to 3\n"
@@ -302,6 +310,21 @@ static int parse_common(int argc, char **argv, cli_opts *o)
             if (!strcmp(val, "cm")) o->conv.bvh_unit = 0.01;
             else if (!strcmp(val, "m")) o->conv.bvh_unit = 1.0;
             else return usage_error("--units must be cm or m, not '%s'", val);
+        } else if (is_convert && !strcmp(a, "--format")) {
+            NEED_VAL;
+            if (!strcmp(val, "bvh")) o->conv.format = KIRE_FORMAT_BVH;
+            else if (!strcmp(val, "vmd")) o->conv.format = KIRE_FORMAT_VMD;
+            else return usage_error("--format must be bvh or vmd, not '%s'", val);
+        } else if (is_convert && !strcmp(a, "--pmx")) {
+            NEED_VAL;
+            o->conv.mmd_model = val;
+        } else if (is_convert && !strcmp(a, "--mmd-scale")) {
+            NEED_VAL;
+            double d;
+            if (!parse_double(val, &d) || !(d > 0.001 && d < 10)) return usage_error("--mmd-scale needs metres per MMD unit (e.g. 0.08), not '%s'", val);
+            o->conv.mmd.scale = d;
+        } else if (is_convert && !strcmp(a, "--fk-legs")) {
+            o->conv.mmd.fk_legs = 1;
         } else if (is_convert && !strcmp(a, "--in-place")) {
             o->conv.in_place = 1;
         } else if (is_convert && !strcmp(a, "--per-frame")) {
@@ -408,9 +431,20 @@ static int cmd_convert(int argc, char **argv)
     o.conv.overwrite = o.force;
     install_signals();
     kire_convert_summary sum;
-    kire_status st = kire_convert(o.input, o.output, &o.conv, &sum, &err);
+    int from_bvh = ends_with(o.input, ".bvh");
+    if (from_bvh && same_file(o.input, o.output)) return usage_error("the output %s is the input: write to a new file", o.output);
+    kire_status st = from_bvh ? kire_convert_bvh(o.input, o.output, &o.conv, &sum, &err)
+                              : kire_convert(o.input, o.output, &o.conv, &sum, &err);
     if (ps.show) fputc('\n', stderr);
     if (st) return fail(&err);
+    if (!o.quiet && sum.format == KIRE_FORMAT_VMD)
+        fprintf(stderr, "kire: VMD for %s: %d bones x %d frames at 30 fps, %.4f m per MMD unit, legs %s\n",
+                o.conv.mmd_model ? o.conv.mmd_model : "the standard MMD model", sum.mmd.n_bones, sum.mmd.n_frames, sum.mmd.scale,
+                sum.mmd.leg_ik ? "by leg IK (足ＩＫ keyed)" : "as FK keys, leg IK turned off at frame 0");
+    if (from_bvh) {
+        if (!o.quiet) fprintf(stderr, "kire: %d frames at %.3g fps, %.1f s -> %s\n", sum.out_frames, sum.fps, sum.seconds, o.output);
+        return 0;
+    }
     if (!o.quiet) {
         fprintf(stderr, "kire: %lld frames, person found in %lld (frames %d-%d), %d BVH frames at %.3g fps, "
                         "hips travelled %.2f m, reprojection %.1f px, %.1f s -> %s\n",
@@ -442,7 +476,7 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
     kire_track_opts_default(&track);
     kire_fit_opts fit;
     kire_fit_opts_default(&fit);
-    const char *in = NULL, *out = NULL, *stats = NULL, *plot = NULL;
+    const char *in = NULL, *out = NULL, *stats = NULL, *plot = NULL, *pmx = NULL;
     int force = 0, quiet = 0, on = 0;
     double unit = 0;
     for (int i = 2; i < argc; i++) {
@@ -457,6 +491,8 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
             if (!val) return usage_error("option %s needs a value", a);
             if (!strcmp(a, "--stats")) stats = argv[++i];
             else plot = argv[++i];
+        } else if (!strcmp(a, "--pmx") && val) {
+            pmx = argv[++i];
         } else if (!strcmp(a, "--units") && val && !is_blocks) {
             i++;
             if (!strcmp(val, "cm")) unit = 0.01;
@@ -489,12 +525,36 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
     if ((out && kire_output_check(out, force, &err)) || (stats && kire_output_check(stats, force, &err)) ||
         (plot && kire_output_check(plot, force, &err)))
         return fail(&err);
+    if (out && same_file(in, out)) return usage_error("the output %s is the input: write to a new file", out);
     install_signals();
     kire_motion m;
     kire_fit_info fi;
     memset(&fi, 0, sizeof fi);
-    int from_video = !ends_with(in, ".bvh");
+    int from_vmd = ends_with(in, ".vmd"), from_video = !ends_with(in, ".bvh") && !from_vmd;
     kire_status st;
+    kire_motion em;
+    kire_emphasis_report rep;
+    kire_vmd vin, vout;
+    memset(&vin, 0, sizeof vin);
+    memset(&vout, 0, sizeof vout);
+    if (from_vmd) { /* an MMD motion on its model: emphasised through Kire's motion and back */
+        kire_mmd_model model;
+        st = pmx ? kire_mmd_model_read(pmx, &model, &err) : kire_mmd_model_standard(&model, &err);
+        if (st) return fail(&err);
+        if (!(st = kire_vmd_read(in, &vin, &err))) st = kire_mmd_emphasize(&model, &vin, &e, &vout, &rep, &em, &err);
+        if (!st && out && ends_with(out, ".vmd")) st = kire_vmd_write(out, &vout, force, &err);
+        else if (!st && out) {
+            kire_bvh_write_opts wo = {unit, force};
+            st = kire_bvh_write(out, &em, &wo, &err);
+        }
+        kire_mmd_model_free(&model);
+        kire_vmd_free(&vin);
+        kire_vmd_free(&vout);
+        if (st) return fail(&err);
+        out = NULL; /* written */
+        memset(&m, 0, sizeof m);
+        goto measure;
+    }
     if (from_video) {
         if (!is_blocks) return usage_error("emphasize reads a BVH file; for a video use: kire convert %s -o OUT.bvh --emphasis 1", in);
         progress_state ps = {!quiet && isatty(2), -1};
@@ -506,12 +566,11 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
         st = kire_bvh_read(in, NULL, &m, &err);
     }
     if (st) return fail(&err);
-    kire_motion em;
-    kire_emphasis_report rep;
     if ((st = kire_emphasize(&m, &e, &em, &rep, &err))) {
         kire_motion_free(&m);
         return fail(&err);
     }
+measure:;
     kire_emphasis_metrics met;
     memset(&met, 0, sizeof met);
     if (em.n_frames == rep.base.n_frames) st = kire_emphasis_measure(&rep, &em, &met, &err);

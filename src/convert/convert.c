@@ -6,11 +6,13 @@
 #include "kire/convert.h"
 #include "kire/bvh.h"
 #include "kire/io.h"
+#include "kire/mmd.h"
 #include "kire/video.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 void kire_convert_opts_default(kire_convert_opts *o)
 {
@@ -176,6 +178,87 @@ kire_status kire_motion_from_video(const char *input, const kire_track_opts *tra
     return st;
 }
 
+static int out_format(const kire_convert_opts *o, const char *out)
+{
+    if (o->format) return o->format;
+    size_t n = strlen(out);
+    return n >= 4 && !strcasecmp(out + n - 4, ".vmd") ? KIRE_FORMAT_VMD : KIRE_FORMAT_BVH;
+}
+
+/* The target model, read before any long work (NULL path: the built-in one). */
+static kire_status load_model(const kire_convert_opts *o, int format, kire_mmd_model *model, int *have, kire_error *err)
+{
+    *have = 0;
+    if (format != KIRE_FORMAT_VMD || !o->mmd_model) return KIRE_OK;
+    kire_status st = kire_mmd_model_read(o->mmd_model, model, err);
+    if (!st) *have = 1;
+    return st;
+}
+
+/* The motion into the open output, as BVH or as VMD keys on the model. */
+static kire_status write_output(FILE *f, const kire_motion *m, const kire_convert_opts *o, int format,
+                                const kire_mmd_model *model, kire_convert_summary *s, kire_error *err)
+{
+    s->format = format;
+    if (format != KIRE_FORMAT_VMD) return kire_bvh_write_stream(f, m, o->bvh_unit > 0 ? o->bvh_unit : 0.01, err);
+    kire_vmd v;
+    kire_status st = kire_mmd_from_motion(m, model, &o->mmd, &v, &s->mmd, err);
+    if (st) return st;
+    st = kire_vmd_write_stream(f, &v, err);
+    kire_vmd_free(&v);
+    return st;
+}
+
+kire_status kire_convert_bvh(const char *input, const char *out, const kire_convert_opts *opts, kire_convert_summary *sum,
+                             kire_error *err)
+{
+    kire_convert_opts o;
+    if (opts) o = *opts;
+    else kire_convert_opts_default(&o);
+    kire_convert_summary s;
+    memset(&s, 0, sizeof s);
+    double t0 = kire_clock_seconds();
+    int format = out_format(&o, out), have_model = 0;
+    kire_mmd_model model;
+    kire_motion m, k;
+    memset(&m, 0, sizeof m);
+    memset(&k, 0, sizeof k);
+    kire_atomic_file af;
+    memset(&af, 0, sizeof af);
+    kire_status st = kire_output_check(out, o.overwrite, err);
+    if (!st) st = load_model(&o, format, &model, &have_model, err);
+    if (!st) st = kire_bvh_read(input, NULL, &m, err);
+    if (st) goto done;
+    /* VMD is written from Kire's skeleton: any other is retargeted first. */
+    int kire_skel = 1;
+    for (int j = 0; j < KIRE_J_COUNT; j++) kire_skel &= kire_skeleton_find(&m.skel, kire_joint_names[j]) >= 0;
+    if (format == KIRE_FORMAT_VMD && !kire_skel) {
+        if ((st = kire_fit_retarget(&m, &k, err))) goto done;
+        kire_motion_free(&m);
+        m = k;
+        memset(&k, 0, sizeof k);
+    }
+    if (o.emphasize) {
+        if ((st = kire_emphasize(&m, &o.emphasis, &k, NULL, err))) goto done;
+        kire_motion_free(&m);
+        m = k;
+        memset(&k, 0, sizeof k);
+    }
+    if (!(st = kire_atomic_open(&af, out, o.overwrite, err)) &&
+        !(st = write_output(af.f, &m, &o, format, have_model ? &model : NULL, &s, err)))
+        st = kire_atomic_commit(&af, err);
+    s.out_frames = m.n_frames;
+    s.fps = m.frame_time > 0 ? 1.0 / m.frame_time : 0;
+done:
+    if (st) kire_atomic_abort(&af);
+    s.seconds = kire_clock_seconds() - t0;
+    if (sum) *sum = s;
+    kire_motion_free(&m);
+    kire_motion_free(&k);
+    if (have_model) kire_mmd_model_free(&model);
+    return st;
+}
+
 kire_status kire_convert(const char *input, const char *bvh_out, const kire_convert_opts *opts,
                          kire_convert_summary *sum, kire_error *err)
 {
@@ -186,10 +269,13 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     memset(&s, 0, sizeof s);
     double t_start = kire_clock_seconds();
     kire_status st;
-    /* Refuse bad outputs before spending time on the video. */
+    /* Refuse bad outputs (and a bad model) before spending time on the video. */
     if ((st = kire_output_check(bvh_out, o.overwrite, err))) return st;
     if (o.landmarks_out && (st = kire_output_check(o.landmarks_out, o.overwrite, err))) return st;
     if (o.overlay_out && (st = kire_output_check(o.overlay_out, o.overwrite, err))) return st;
+    int format = out_format(&o, bvh_out), have_model = 0;
+    kire_mmd_model model;
+    if ((st = load_model(&o, format, &model, &have_model, err))) return st;
 
     kire_landmarks lm;
     memset(&lm, 0, sizeof lm);
@@ -224,7 +310,7 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
         m = em;
     }
     if ((st = kire_atomic_open(&bvh, bvh_out, o.overwrite, err))) goto fail;
-    if ((st = kire_bvh_write_stream(bvh.f, &m, o.bvh_unit > 0 ? o.bvh_unit : 0.01, err))) goto fail;
+    if ((st = write_output(bvh.f, &m, &o, format, have_model ? &model : NULL, &s, err))) goto fail;
     /* Everything succeeded: commit the outputs. */
     if ((st = kire_atomic_commit(&bvh, err))) goto fail;
     if (sink.opened && (st = kire_landmarks_writer_commit(&sink.writer, err))) {
@@ -242,6 +328,7 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     s.seconds = kire_clock_seconds() - t_start;
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
+    if (have_model) kire_mmd_model_free(&model);
     if (sum) *sum = s;
     return KIRE_OK;
 fail:
@@ -250,6 +337,7 @@ fail:
     kire_video_writer_abort(overlay);
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
+    if (have_model) kire_mmd_model_free(&model);
     if (sum) *sum = s;
     return st;
 }

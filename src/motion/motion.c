@@ -156,7 +156,8 @@ kire_status kire_motion_resample(const kire_motion *in, double fps, kire_motion 
     if (in->n_frames < 1) return kire_error_set(err, KIRE_ERR_ARG, "the motion has no frames");
     const int J = in->skel.n_joints, F = in->n_frames;
     double duration = (F - 1) * in->frame_time;
-    int n = (int)floor(duration * fps + 1e-6) + 1;
+    double nf = duration * fps;
+    int n = (int)floor(nf + 0.01 + 1e-5 * nf) + 1; /* BVH frame times are rounded to 1e-6 s */
     kire_status st = kire_motion_alloc(out, &in->skel, n, 1.0 / fps, err);
     if (st) return st;
     out->file_unit = in->file_unit;

@@ -1,0 +1,402 @@
+/*
+ * motion.c — a VMD on its model as a Kire motion, and back (kire/mmd.h):
+ * so that Kire's emphasis, blocks and BVH writer work on MMD dances.
+ *
+ * Keys are evaluated at every frame with the file's own Bezier curves (one
+ * per position axis and one for the rotation's slerp). Twist bones (名前に
+ * 捩: 腕捩, 手捩) are folded into the bone below them, whose local rotation
+ * becomes the product: a twist turns about the bone's own axis, so the pose
+ * of everything below is the same, and the arm is a two-bone chain Kire's
+ * emphasis can re-time. Going back, the twist takes its own key at the time
+ * the re-timed limb shows and the bone below gets the rest of the product.
+ */
+#include "kire/mmd.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- Bezier curves of the 64-byte block ---- */
+/* Channel c (0..2 position X Y Z, 3 rotation) reads row c: x1, y1, x2, y2 at 16c + 0, 4, 8, 12. */
+static double bezier(const uint8_t *interp, int c, double t)
+{
+    double x1 = interp[16 * c] / 127.0, y1 = interp[16 * c + 4] / 127.0, x2 = interp[16 * c + 8] / 127.0,
+           y2 = interp[16 * c + 12] / 127.0;
+    if (x1 == y1 && x2 == y2) return t; /* linear */
+    double lo = 0, hi = 1, s = t;
+    for (int it = 0; it < 32; it++) { /* x(s) = t: x is monotone in s for x1, x2 in [0, 1] */
+        s = 0.5 * (lo + hi);
+        double x = 3 * (1 - s) * (1 - s) * s * x1 + 3 * (1 - s) * s * s * x2 + s * s * s;
+        if (x < t) lo = s;
+        else hi = s;
+    }
+    return 3 * (1 - s) * (1 - s) * s * y1 + 3 * (1 - s) * s * s * y2 + s * s * s;
+}
+
+static int is_twist(const kire_mmd_model *m, int b) { return strstr(m->bone[b].name, "捩") != NULL && m->bone[b].parent >= 0; }
+
+/* The motion joint a model bone is (or, for a folded twist, -1). */
+typedef struct bone_map {
+    int *joint;            /* [n_bones] */
+    int *bone;             /* [n_joints] */
+    int n_joints;
+} bone_map;
+
+/* Joint order: parents first; a folded twist's children hang from its parent. */
+static kire_status build_map(const kire_mmd_model *m, bone_map *bm, kire_error *err)
+{
+    const int nb = m->n_bones;
+    bm->joint = malloc((size_t)nb * sizeof(int));
+    bm->bone = malloc((size_t)nb * sizeof(int));
+    if (!bm->joint || !bm->bone) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    for (int b = 0; b < nb; b++) bm->joint[b] = -2; /* not placed yet */
+    bm->n_joints = 0;
+    for (int placed = 1; placed;) {
+        placed = 0;
+        for (int b = 0; b < nb; b++) {
+            if (bm->joint[b] != -2) continue;
+            int p = m->bone[b].parent;
+            if (p >= 0 && bm->joint[p] == -2) continue;
+            if (is_twist(m, b)) bm->joint[b] = -1;
+            else {
+                bm->joint[b] = bm->n_joints;
+                bm->bone[bm->n_joints++] = b;
+            }
+            placed = 1;
+        }
+    }
+    return KIRE_OK;
+}
+
+/* The nearest ancestor that is a joint (twists skipped), or -1. */
+static int joint_parent(const kire_mmd_model *m, const bone_map *bm, int b)
+{
+    int p = m->bone[b].parent;
+    while (p >= 0 && bm->joint[p] < 0) p = m->bone[p].parent;
+    return p;
+}
+
+/* Keys of each bone, sorted by frame: index lists into v->bone_keys. */
+typedef struct bone_keys {
+    int *start, *count, *idx;
+} bone_keys;
+
+static int by_frame_v;
+static const kire_vmd *sort_v;
+static int cmp_key(const void *a, const void *b)
+{
+    uint32_t x = sort_v->bone_keys[*(const int *)a].frame, y = sort_v->bone_keys[*(const int *)b].frame;
+    return x < y ? -1 : x > y;
+}
+
+static kire_status index_keys(const kire_mmd_model *m, const kire_vmd *v, bone_keys *k, kire_error *err)
+{
+    const int nb = m->n_bones;
+    k->start = calloc((size_t)nb + 1, sizeof(int));
+    k->count = calloc((size_t)nb + 1, sizeof(int));
+    k->idx = malloc(((size_t)v->n_bone_keys + 1) * sizeof(int));
+    int *bone_of = malloc(((size_t)v->n_bone_keys + 1) * sizeof(int));
+    if (!k->start || !k->count || !k->idx || !bone_of) {
+        free(bone_of);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    }
+    for (int i = 0; i < v->n_bone_keys; i++) {
+        bone_of[i] = kire_mmd_bone_find(m, v->bone_keys[i].name);
+        if (bone_of[i] >= 0) k->count[bone_of[i]]++;
+    }
+    for (int b = 1; b < nb; b++) k->start[b] = k->start[b - 1] + k->count[b - 1];
+    int *fill = calloc((size_t)nb + 1, sizeof(int));
+    if (!fill) {
+        free(bone_of);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    }
+    for (int i = 0; i < v->n_bone_keys; i++)
+        if (bone_of[i] >= 0) k->idx[k->start[bone_of[i]] + fill[bone_of[i]]++] = i;
+    sort_v = v;
+    (void)by_frame_v;
+    for (int b = 0; b < nb; b++) qsort(&k->idx[k->start[b]], (size_t)k->count[b], sizeof(int), cmp_key);
+    free(fill);
+    free(bone_of);
+    return KIRE_OK;
+}
+
+static void keys_free(bone_keys *k)
+{
+    free(k->start);
+    free(k->count);
+    free(k->idx);
+}
+
+/* Bone b's key values at time t (frames, may be fractional), MMD axes: pos, rot (w x y z). */
+static void eval_bone(const kire_vmd *v, const bone_keys *k, int b, double t, float pos[3], float rot[4])
+{
+    int n = k->count[b];
+    const int *ix = &k->idx[k->start[b]];
+    pos[0] = pos[1] = pos[2] = 0;
+    kire_quat_identity(rot);
+    if (n == 0) return;
+    int i = 0;
+    while (i + 1 < n && v->bone_keys[ix[i + 1]].frame <= t) i++;
+    const kire_vmd_bone_key *a = &v->bone_keys[ix[i]];
+    float qa[4] = {a->rot[3], a->rot[0], a->rot[1], a->rot[2]};
+    if (i + 1 >= n || t <= a->frame) {
+        memcpy(pos, a->pos, 3 * sizeof(float));
+        memcpy(rot, qa, sizeof qa);
+        kire_quat_normalize(rot);
+        return;
+    }
+    const kire_vmd_bone_key *c = &v->bone_keys[ix[i + 1]];
+    double u = (t - a->frame) / ((double)c->frame - a->frame);
+    for (int ch = 0; ch < 3; ch++) pos[ch] = (float)(a->pos[ch] + (c->pos[ch] - a->pos[ch]) * bezier(c->interp, ch, u));
+    float qc[4] = {c->rot[3], c->rot[0], c->rot[1], c->rot[2]};
+    kire_quat_normalize(qa);
+    kire_quat_normalize(qc);
+    kire_quat_slerp(qa, qc, (float)bezier(c->interp, 3, u), rot);
+}
+
+/* MMD (w x y z) to Kire's axes, and back: (w, -x, -y, z) both ways. */
+static void mirror_q(const float in[4], float out[4]) { out[0] = in[0], out[1] = -in[1], out[2] = -in[2], out[3] = in[3]; }
+
+kire_status kire_mmd_to_motion(const kire_mmd_model *model, const kire_vmd *v, double scale, kire_motion *out,
+                               kire_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (!(scale > 0)) return kire_error_set(err, KIRE_ERR_ARG, "the MMD scale (metres per unit) must be positive");
+    bone_map bm = {0};
+    bone_keys k = {0};
+    kire_skeleton s;
+    memset(&s, 0, sizeof s);
+    kire_status st = build_map(model, &bm, err);
+    if (!st) st = index_keys(model, v, &k, err);
+    if (!st) st = kire_skeleton_alloc(&s, bm.n_joints, err);
+    if (st) goto done;
+    uint32_t last = 0;
+    for (int i = 0; i < v->n_bone_keys; i++)
+        if (kire_mmd_bone_find(model, v->bone_keys[i].name) >= 0 && v->bone_keys[i].frame > last) last = v->bone_keys[i].frame;
+    if (last > 30 * 3600 * 3) {
+        st = kire_error_set(err, KIRE_ERR_UNSUPPORTED, "the motion's last key is at frame %u: over three hours", last);
+        goto done;
+    }
+    for (int j = 0; j < bm.n_joints; j++) {
+        int b = bm.bone[j], p = joint_parent(model, &bm, b);
+        snprintf(s.name[j], KIRE_NAME_MAX, "%s", model->bone[b].name);
+        s.parent[j] = p >= 0 ? bm.joint[p] : -1;
+        for (int c = 0; c < 3; c++) s.offset[j][c] = (float)((model->bone[b].pos[c] - (p >= 0 ? model->bone[p].pos[c] : 0)) * scale);
+        s.offset[j][2] = -s.offset[j][2];
+        s.n_channels[j] = 6;
+        static const uint8_t ch[6] = {KIRE_CH_XPOS, KIRE_CH_YPOS, KIRE_CH_ZPOS, KIRE_CH_ZROT, KIRE_CH_XROT, KIRE_CH_YROT};
+        memcpy(s.channel[j], ch, 6);
+    }
+    if ((st = kire_motion_alloc(out, &s, (int)last + 1, 1.0 / 30, err))) goto done;
+    out->file_unit = scale;
+    const int J = bm.n_joints;
+    for (uint32_t f = 0; f <= last; f++)
+        for (int j = 0; j < J; j++) {
+            int b = bm.bone[j];
+            float pos[3], rot[4], q[4];
+            eval_bone(v, &k, b, f, pos, rot);
+            /* A folded twist's rotation comes first: parent -> twist -> this bone. */
+            int tw = model->bone[b].parent;
+            if (tw >= 0 && bm.joint[tw] == -1) {
+                float pt[3], rt[4], prod[4];
+                eval_bone(v, &k, tw, f, pt, rt);
+                kire_quat_mul(rt, rot, prod);
+                memcpy(rot, prod, sizeof prod);
+            }
+            mirror_q(rot, q);
+            float *lp = &out->local_pos[((size_t)f * J + j) * 3];
+            lp[0] = s.offset[j][0] + (float)(pos[0] * scale);
+            lp[1] = s.offset[j][1] + (float)(pos[1] * scale);
+            lp[2] = s.offset[j][2] - (float)(pos[2] * scale);
+            memcpy(&out->local_rot[((size_t)f * J + j) * 4], q, sizeof q);
+        }
+done:
+    kire_skeleton_free(&s);
+    keys_free(&k);
+    free(bm.joint);
+    free(bm.bone);
+    if (st) kire_motion_free(out);
+    return st;
+}
+
+/* Morphs, camera, light, shadow and IK keys, the header: copied. */
+static kire_status copy_sections(const kire_vmd *a, kire_vmd *b, kire_error *err)
+{
+    memcpy(b->magic, a->magic, sizeof b->magic);
+    memcpy(b->model_name, a->model_name, sizeof b->model_name);
+    memcpy(b->model_sjis, a->model_sjis, sizeof b->model_sjis);
+    b->n_sections = a->n_sections;
+    b->morph_keys = malloc(((size_t)a->n_morph_keys + 1) * sizeof *b->morph_keys);
+    b->camera = malloc((size_t)a->n_camera * 61 + 1);
+    b->light = malloc((size_t)a->n_light * 28 + 1);
+    b->shadow = malloc((size_t)a->n_shadow * 9 + 1);
+    b->property_keys = calloc((size_t)a->n_property_keys + 1, sizeof *b->property_keys);
+    if (!b->morph_keys || !b->camera || !b->light || !b->shadow || !b->property_keys)
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    memcpy(b->morph_keys, a->morph_keys, (size_t)a->n_morph_keys * sizeof *b->morph_keys);
+    b->n_morph_keys = a->n_morph_keys;
+    memcpy(b->camera, a->camera, (size_t)a->n_camera * 61);
+    memcpy(b->light, a->light, (size_t)a->n_light * 28);
+    memcpy(b->shadow, a->shadow, (size_t)a->n_shadow * 9);
+    b->n_camera = a->n_camera, b->n_light = a->n_light, b->n_shadow = a->n_shadow;
+    for (int i = 0; i < a->n_property_keys; i++) {
+        kire_vmd_property_key *d = &b->property_keys[i];
+        *d = a->property_keys[i];
+        d->ik = malloc(((size_t)d->n_ik + 1) * sizeof *d->ik);
+        if (!d->ik) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+        memcpy(d->ik, a->property_keys[i].ik, (size_t)d->n_ik * sizeof *d->ik);
+        b->n_property_keys = i + 1;
+    }
+    return KIRE_OK;
+}
+
+kire_status kire_mmd_from_vmd_motion(const kire_mmd_model *model, const kire_vmd *like, const kire_motion *m, double scale,
+                                     const float *twist_time, const unsigned char *changed, kire_vmd *out, kire_error *err)
+{
+    memset(out, 0, sizeof *out);
+    bone_map bm = {0};
+    bone_keys k = {0};
+    kire_status st = build_map(model, &bm, err);
+    if (!st) st = index_keys(model, like, &k, err);
+    if (st) goto done;
+    if (m->skel.n_joints != bm.n_joints) {
+        st = kire_error_set(err, KIRE_ERR_ARG, "the motion is not this model's (%d joints, the model folds to %d)",
+                            m->skel.n_joints, bm.n_joints);
+        goto done;
+    }
+    const int J = bm.n_joints, F = m->n_frames, nb = model->n_bones;
+    /* Changed bones the input keys get every frame; unchanged ones keep their own keys and curves. */
+    size_t n_keys = 0;
+    for (int b = 0; b < nb; b++) n_keys += !k.count[b] ? 0 : !changed || changed[b] ? (size_t)F : (size_t)k.count[b];
+    out->bone_keys = calloc(n_keys + 1, sizeof *out->bone_keys);
+    if (!out->bone_keys) {
+        st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory for %zu keys", n_keys);
+        goto done;
+    }
+    for (int b = 0; b < nb; b++)
+        if (k.count[b] && changed && !changed[b])
+            for (int i = 0; i < k.count[b]; i++) out->bone_keys[out->n_bone_keys++] = like->bone_keys[k.idx[k.start[b] + i]];
+    for (int f = 0; f < F; f++)
+        for (int b = 0; b < nb; b++) {
+            if (!k.count[b] || (changed && !changed[b])) continue;
+            kire_vmd_bone_key *key = &out->bone_keys[out->n_bone_keys++];
+            snprintf(key->name, sizeof key->name, "%s", model->bone[b].name);
+            const kire_vmd_bone_key *first = &like->bone_keys[k.idx[k.start[b]]];
+            memcpy(key->sjis, first->sjis, sizeof key->sjis);
+            key->frame = (uint32_t)f;
+            memcpy(key->interp, kire_vmd_interp_linear, 64);
+            float pos[3], rot[4];
+            int j = bm.joint[b];
+            if (j < 0) { /* a folded twist: its own key at the time its limb shows */
+                double t = twist_time ? twist_time[(size_t)f * nb + b] : f;
+                eval_bone(like, &k, b, t, pos, rot);
+            } else {
+                const float *lp = &m->local_pos[((size_t)f * J + j) * 3], *lr = &m->local_rot[((size_t)f * J + j) * 4];
+                pos[0] = (float)((lp[0] - m->skel.offset[j][0]) / scale);
+                pos[1] = (float)((lp[1] - m->skel.offset[j][1]) / scale);
+                pos[2] = (float)(-(lp[2] - m->skel.offset[j][2]) / scale);
+                mirror_q(lr, rot);
+                int tw = model->bone[b].parent;
+                if (tw >= 0 && bm.joint[tw] == -1) { /* take the twist's share back out */
+                    float pt[3], rt[4], inv[4], rest[4];
+                    double t = twist_time ? twist_time[(size_t)f * nb + tw] : f;
+                    eval_bone(like, &k, tw, t, pt, rt);
+                    kire_quat_conj(rt, inv);
+                    kire_quat_mul(inv, rot, rest);
+                    memcpy(rot, rest, sizeof rest);
+                }
+            }
+            kire_quat_normalize(rot);
+            memcpy(key->pos, pos, sizeof pos);
+            key->rot[0] = rot[1], key->rot[1] = rot[2], key->rot[2] = rot[3], key->rot[3] = rot[0];
+        }
+    if (!st) st = copy_sections(like, out, err);
+done:
+    keys_free(&k);
+    free(bm.joint);
+    free(bm.bone);
+    if (st) kire_vmd_free(out);
+    return st;
+}
+
+/* The time each folded twist shows at each output frame: its limb's warp
+ * (腕捩 between 腕 and ひじ, 手捩 between ひじ and 手首), else the frame. */
+static float *twist_times(const kire_mmd_model *model, const kire_emphasis_report *rep, int F, kire_error *err)
+{
+    const int nb = model->n_bones;
+    float *t = malloc((size_t)F * nb * sizeof(float) + 1);
+    if (!t) {
+        kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+        return NULL;
+    }
+    for (int f = 0; f < F; f++)
+        for (int b = 0; b < nb; b++) t[(size_t)f * nb + b] = (float)f;
+    for (int l = 0; l < KIRE_LIMB_COUNT; l++) {
+        const kire_limb_report *lr = &rep->limb[l];
+        if (!lr->found || !lr->warp) continue;
+        const char *root = rep->base.skel.name[lr->limb.root], *end = rep->base.skel.name[lr->limb.end];
+        for (int b = 0; b < nb; b++) {
+            if (!strstr(model->bone[b].name, "捩")) continue;
+            /* A twist between this limb's root and end: its nearest non-twist ancestor is the root or the mid. */
+            int p = model->bone[b].parent;
+            while (p >= 0 && strstr(model->bone[p].name, "捩")) p = model->bone[p].parent;
+            const char *mid = rep->base.skel.name[lr->limb.mid];
+            if (p < 0 || (strcmp(model->bone[p].name, root) && strcmp(model->bone[p].name, mid))) continue;
+            (void)end;
+            for (int f = 0; f < F; f++) t[(size_t)f * nb + b] = lr->warp[f];
+        }
+    }
+    return t;
+}
+
+kire_status kire_mmd_emphasize(const kire_mmd_model *model, const kire_vmd *in, const kire_emphasis_opts *opts,
+                               kire_vmd *out, kire_emphasis_report *rep, kire_motion *emphasised, kire_error *err)
+{
+    memset(out, 0, sizeof *out);
+    const double scale = 0.08;
+    kire_emphasis_opts o;
+    if (opts) o = *opts;
+    else kire_emphasis_opts_default(&o);
+    o.limb_mask &= (1u << KIRE_LIMB_LEFT_HAND) | (1u << KIRE_LIMB_RIGHT_HAND);
+    if (o.hold > 0 || o.step > 1)
+        return kire_error_set(err, KIRE_ERR_UNSUPPORTED, "holds and stepped output change the timeline: not for VMD (yet)");
+    kire_motion m, em;
+    memset(&em, 0, sizeof em);
+    kire_emphasis_report r;
+    memset(&r, 0, sizeof r);
+    float *tt = NULL;
+    unsigned char *changed = NULL;
+    kire_status st = kire_mmd_to_motion(model, in, scale, &m, err);
+    if (st) return st;
+    if ((st = kire_emphasize(&m, &o, &em, &r, err))) goto done;
+    if (!(tt = twist_times(model, &r, em.n_frames, err))) {
+        st = KIRE_ERR_NOMEM;
+        goto done;
+    }
+    /* Changed: every joint the emphasis moved, and the twists folded into them. */
+    changed = calloc((size_t)model->n_bones + 1, 1);
+    if (!changed) {
+        st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+        goto done;
+    }
+    for (int j = 0, J = m.skel.n_joints; j < J; j++) {
+        int b = kire_mmd_bone_find(model, m.skel.name[j]), moved = 0;
+        for (size_t i = (size_t)j; i < (size_t)m.n_frames * J && !moved; i += (size_t)J)
+            moved = memcmp(&m.local_rot[i * 4], &em.local_rot[i * 4], 4 * sizeof(float)) ||
+                    memcmp(&m.local_pos[i * 3], &em.local_pos[i * 3], 3 * sizeof(float));
+        if (!moved || b < 0) continue;
+        changed[b] = 1;
+        for (int p = model->bone[b].parent; p >= 0 && strstr(model->bone[p].name, "捩"); p = model->bone[p].parent) changed[p] = 1;
+    }
+    st = kire_mmd_from_vmd_motion(model, in, &em, scale, tt, changed, out, err);
+done:
+    free(changed);
+    free(tt);
+    kire_motion_free(&m);
+    if (!st && emphasised) *emphasised = em;
+    else kire_motion_free(&em);
+    if (!st && rep) *rep = r;
+    else kire_emphasis_report_free(&r);
+    return st;
+}

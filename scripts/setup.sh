@@ -64,7 +64,8 @@ fi
 # ---- test-only npm packages (three.js, playwright-core; versions pinned in package.json) ----
 if [[ "${1:-}" == "--tests" ]]; then
   if [[ ! -d tests/threejs/node_modules/three || ! -d tests/threejs/node_modules/playwright-core ||
-        ! -d tests/threejs/node_modules/mmd-parser || ! -d tests/threejs/node_modules/babylon-mmd ]]; then
+        ! -d tests/threejs/node_modules/mmd-parser || ! -d tests/threejs/node_modules/babylon-mmd ||
+        ! -d tests/threejs/node_modules/three-stdlib ]]; then
     echo "setup: installing the three.js test's npm packages" >&2
     (cd tests/threejs && npm install --silent --no-audit --no-fund --no-package-lock --legacy-peer-deps >/dev/null) ||
       echo "setup: npm install failed; the three.js test will be skipped" >&2

@@ -73,6 +73,20 @@ cp "$T/demo.bvh" "$T/same.bvh"
 msg=$("$KIRE" resample "$T/same.bvh" -o "$T/same.bvh" --fps 24 --force 2>&1); rc=$?
 check "resample onto its input" 2 $rc
 cmp -s "$T/demo.bvh" "$T/same.bvh" || { echo "FAIL: resample overwrote its input"; failn=$((failn+1)); }
+# MikuMikuDance: a BVH to VMD (leg IK, FK legs), VMD back through emphasis; bad VMD/PMX inputs refused.
+"$KIRE" convert "$T/demo.bvh" -o "$T/demo.vmd" -q; check "BVH to VMD" 0 $?
+[[ $(head -c 25 "$T/demo.vmd") == "Vocaloid Motion Data 0002" ]] || { echo "FAIL: demo.vmd header"; failn=$((failn+1)); }
+"$KIRE" convert "$T/demo.bvh" -o "$T/demo_fk.out" --format vmd --fk-legs -q; check "--format vmd --fk-legs" 0 $?
+"$KIRE" emphasize "$T/demo.vmd" -o "$T/demo_e.vmd" --stats "$T/vmd_stats.json" -q; check "emphasize a VMD" 0 $?
+grep -q '"movements": {"count": [1-9]' "$T/vmd_stats.json" || { echo "FAIL: VMD emphasis stats"; failn=$((failn+1)); }
+"$KIRE" emphasize "$T/demo.vmd" -o "$T/demo_vmd.bvh" -q; check "VMD to BVH" 0 $?
+head -c 1000 "$T/demo.vmd" > "$T/cut.vmd"
+expect_fail "truncated VMD" 4 "$T/x.vmd" emphasize "$T/cut.vmd" -o "$T/x.vmd"
+echo "not a model" > "$T/bad.pmx"
+expect_fail "bad PMX" 4 "$T/x.vmd" convert "$T/demo.bvh" -o "$T/x.vmd" --pmx "$T/bad.pmx"
+expect_fail "missing PMX" 3 "$T/x.vmd" convert "$T/demo.bvh" -o "$T/x.vmd" --pmx "$T/nope.pmx"
+expect_fail "bad --format" 2 "$T/x.vmd" convert "$T/demo.bvh" -o "$T/x.vmd" --format fbx
+expect_fail "VMD emphasis with holds" 4 "$T/x.vmd" emphasize "$T/demo.vmd" -o "$T/x.vmd" --hold 0.5
 # convert with emphasis on the rendered clip
 "$KIRE" convert "$T/demo.mp4" -o "$T/demo_c.bvh" --emphasis 1 --overlay "$T/ov.mp4" -q; check "convert --emphasis" 0 $?
 [[ -s "$T/demo_c.bvh" && -s "$T/ov.mp4" ]] || { echo "FAIL: convert outputs"; failn=$((failn+1)); }

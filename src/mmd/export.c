@@ -374,6 +374,19 @@ kire_status kire_mmd_from_motion(const kire_motion *m, const kire_mmd_model *mod
     kire_motion_fk(&rest, rp, NULL);
     for (int j = 0; j < KIRE_J_COUNT; j++) memcpy(&kr[j * 3], &rp[map[j] * 3], 3 * sizeof(float));
     if ((st = make_plan(model, kr, &o, &p, err))) goto done;
+    /* Kire's rest stands on the floor (Y = 0, as MMD's), hips over the origin: its toe
+     * tips (the toe joints' End Sites) on the floor, so a planted foot's ankle is at its
+     * rest height in both and 足ＩＫ stays at the model's own ankle height. */
+    double lowest = INFINITY;
+    static const int TOE[2] = {KIRE_J_LTOE, KIRE_J_RTOE};
+    for (int s = 0; s < 2; s++) {
+        int t = map[TOE[s]];
+        lowest = fmin(lowest, kr[TOE[s] * 3 + 1]);
+        if (m->skel.has_end[t]) lowest = fmin(lowest, kr[TOE[s] * 3 + 1] + m->skel.end_offset[t][1]);
+    }
+    float shift[3] = {-kr[KIRE_J_HIPS * 3], (float)-lowest, -kr[KIRE_J_HIPS * 3 + 2]};
+    for (int j = 0; j < KIRE_J_COUNT; j++)
+        for (int c = 0; c < 3; c++) kr[j * 3 + c] += shift[c];
     for (int f = 0; f < F; f++) {
         for (int j = 0; j < KIRE_J_COUNT; j++) {
             memcpy(&kp[j * 3], &wp[((size_t)f * J + map[j]) * 3], 3 * sizeof(float));

@@ -11,28 +11,12 @@
  * the re-timed limb shows and the bone below gets the rest of the product.
  */
 #include "kire/mmd.h"
+#include "mmd_internal.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* ---- Bezier curves of the 64-byte block ---- */
-/* Channel c (0..2 position X Y Z, 3 rotation) reads row c: x1, y1, x2, y2 at 16c + 0, 4, 8, 12. */
-static double bezier(const uint8_t *interp, int c, double t)
-{
-    double x1 = interp[16 * c] / 127.0, y1 = interp[16 * c + 4] / 127.0, x2 = interp[16 * c + 8] / 127.0,
-           y2 = interp[16 * c + 12] / 127.0;
-    if (x1 == y1 && x2 == y2) return t; /* linear */
-    double lo = 0, hi = 1, s = t;
-    for (int it = 0; it < 32; it++) { /* x(s) = t: x is monotone in s for x1, x2 in [0, 1] */
-        s = 0.5 * (lo + hi);
-        double x = 3 * (1 - s) * (1 - s) * s * x1 + 3 * (1 - s) * s * s * x2 + s * s * s;
-        if (x < t) lo = s;
-        else hi = s;
-    }
-    return 3 * (1 - s) * (1 - s) * s * y1 + 3 * (1 - s) * s * s * y2 + s * s * s;
-}
 
 static int is_twist(const kire_mmd_model *m, int b) { return strstr(m->bone[b].name, "捩") != NULL && m->bone[b].parent >= 0; }
 
@@ -77,84 +61,6 @@ static int joint_parent(const kire_mmd_model *m, const bone_map *bm, int b)
     return p;
 }
 
-/* Keys of each bone, sorted by frame: index lists into v->bone_keys. */
-typedef struct bone_keys {
-    int *start, *count, *idx;
-} bone_keys;
-
-static int by_frame_v;
-static const kire_vmd *sort_v;
-static int cmp_key(const void *a, const void *b)
-{
-    uint32_t x = sort_v->bone_keys[*(const int *)a].frame, y = sort_v->bone_keys[*(const int *)b].frame;
-    return x < y ? -1 : x > y;
-}
-
-static kire_status index_keys(const kire_mmd_model *m, const kire_vmd *v, bone_keys *k, kire_error *err)
-{
-    const int nb = m->n_bones;
-    k->start = calloc((size_t)nb + 1, sizeof(int));
-    k->count = calloc((size_t)nb + 1, sizeof(int));
-    k->idx = malloc(((size_t)v->n_bone_keys + 1) * sizeof(int));
-    int *bone_of = malloc(((size_t)v->n_bone_keys + 1) * sizeof(int));
-    if (!k->start || !k->count || !k->idx || !bone_of) {
-        free(bone_of);
-        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
-    }
-    for (int i = 0; i < v->n_bone_keys; i++) {
-        bone_of[i] = kire_mmd_bone_find(m, v->bone_keys[i].name);
-        if (bone_of[i] >= 0) k->count[bone_of[i]]++;
-    }
-    for (int b = 1; b < nb; b++) k->start[b] = k->start[b - 1] + k->count[b - 1];
-    int *fill = calloc((size_t)nb + 1, sizeof(int));
-    if (!fill) {
-        free(bone_of);
-        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
-    }
-    for (int i = 0; i < v->n_bone_keys; i++)
-        if (bone_of[i] >= 0) k->idx[k->start[bone_of[i]] + fill[bone_of[i]]++] = i;
-    sort_v = v;
-    (void)by_frame_v;
-    for (int b = 0; b < nb; b++) qsort(&k->idx[k->start[b]], (size_t)k->count[b], sizeof(int), cmp_key);
-    free(fill);
-    free(bone_of);
-    return KIRE_OK;
-}
-
-static void keys_free(bone_keys *k)
-{
-    free(k->start);
-    free(k->count);
-    free(k->idx);
-}
-
-/* Bone b's key values at time t (frames, may be fractional), MMD axes: pos, rot (w x y z). */
-static void eval_bone(const kire_vmd *v, const bone_keys *k, int b, double t, float pos[3], float rot[4])
-{
-    int n = k->count[b];
-    const int *ix = &k->idx[k->start[b]];
-    pos[0] = pos[1] = pos[2] = 0;
-    kire_quat_identity(rot);
-    if (n == 0) return;
-    int i = 0;
-    while (i + 1 < n && v->bone_keys[ix[i + 1]].frame <= t) i++;
-    const kire_vmd_bone_key *a = &v->bone_keys[ix[i]];
-    float qa[4] = {a->rot[3], a->rot[0], a->rot[1], a->rot[2]};
-    if (i + 1 >= n || t <= a->frame) {
-        memcpy(pos, a->pos, 3 * sizeof(float));
-        memcpy(rot, qa, sizeof qa);
-        kire_quat_normalize(rot);
-        return;
-    }
-    const kire_vmd_bone_key *c = &v->bone_keys[ix[i + 1]];
-    double u = (t - a->frame) / ((double)c->frame - a->frame);
-    for (int ch = 0; ch < 3; ch++) pos[ch] = (float)(a->pos[ch] + (c->pos[ch] - a->pos[ch]) * bezier(c->interp, ch, u));
-    float qc[4] = {c->rot[3], c->rot[0], c->rot[1], c->rot[2]};
-    kire_quat_normalize(qa);
-    kire_quat_normalize(qc);
-    kire_quat_slerp(qa, qc, (float)bezier(c->interp, 3, u), rot);
-}
-
 /* MMD (w x y z) to Kire's axes, and back: (w, -x, -y, z) both ways. */
 static void mirror_q(const float in[4], float out[4]) { out[0] = in[0], out[1] = -in[1], out[2] = -in[2], out[3] = in[3]; }
 
@@ -168,7 +74,7 @@ kire_status kire_mmd_to_motion(const kire_mmd_model *model, const kire_vmd *v, d
     kire_skeleton s;
     memset(&s, 0, sizeof s);
     kire_status st = build_map(model, &bm, err);
-    if (!st) st = index_keys(model, v, &k, err);
+    if (!st) st = kire_mmd_index_keys(model, v, &k, err);
     if (!st) st = kire_skeleton_alloc(&s, bm.n_joints, err);
     if (st) goto done;
     uint32_t last = 0;
@@ -195,12 +101,12 @@ kire_status kire_mmd_to_motion(const kire_mmd_model *model, const kire_vmd *v, d
         for (int j = 0; j < J; j++) {
             int b = bm.bone[j];
             float pos[3], rot[4], q[4];
-            eval_bone(v, &k, b, f, pos, rot);
+            kire_mmd_eval_bone(v, &k, b, f, pos, rot);
             /* A folded twist's rotation comes first: parent -> twist -> this bone. */
             int tw = model->bone[b].parent;
             if (tw >= 0 && bm.joint[tw] == -1) {
                 float pt[3], rt[4], prod[4];
-                eval_bone(v, &k, tw, f, pt, rt);
+                kire_mmd_eval_bone(v, &k, tw, f, pt, rt);
                 kire_quat_mul(rt, rot, prod);
                 memcpy(rot, prod, sizeof prod);
             }
@@ -213,7 +119,7 @@ kire_status kire_mmd_to_motion(const kire_mmd_model *model, const kire_vmd *v, d
         }
 done:
     kire_skeleton_free(&s);
-    keys_free(&k);
+    kire_mmd_keys_free(&k);
     free(bm.joint);
     free(bm.bone);
     if (st) kire_motion_free(out);
@@ -258,7 +164,7 @@ kire_status kire_mmd_from_vmd_motion(const kire_mmd_model *model, const kire_vmd
     bone_map bm = {0};
     bone_keys k = {0};
     kire_status st = build_map(model, &bm, err);
-    if (!st) st = index_keys(model, like, &k, err);
+    if (!st) st = kire_mmd_index_keys(model, like, &k, err);
     if (st) goto done;
     if (m->skel.n_joints != bm.n_joints) {
         st = kire_error_set(err, KIRE_ERR_ARG, "the motion is not this model's (%d joints, the model folds to %d)",
@@ -290,7 +196,7 @@ kire_status kire_mmd_from_vmd_motion(const kire_mmd_model *model, const kire_vmd
             int j = bm.joint[b];
             if (j < 0) { /* a folded twist: its own key at the time its limb shows */
                 double t = twist_time ? twist_time[(size_t)f * nb + b] : f;
-                eval_bone(like, &k, b, t, pos, rot);
+                kire_mmd_eval_bone(like, &k, b, t, pos, rot);
             } else {
                 const float *lp = &m->local_pos[((size_t)f * J + j) * 3], *lr = &m->local_rot[((size_t)f * J + j) * 4];
                 pos[0] = (float)((lp[0] - m->skel.offset[j][0]) / scale);
@@ -301,7 +207,7 @@ kire_status kire_mmd_from_vmd_motion(const kire_mmd_model *model, const kire_vmd
                 if (tw >= 0 && bm.joint[tw] == -1) { /* take the twist's share back out */
                     float pt[3], rt[4], inv[4], rest[4];
                     double t = twist_time ? twist_time[(size_t)f * nb + tw] : f;
-                    eval_bone(like, &k, tw, t, pt, rt);
+                    kire_mmd_eval_bone(like, &k, tw, t, pt, rt);
                     kire_quat_conj(rt, inv);
                     kire_quat_mul(inv, rot, rest);
                     memcpy(rot, rest, sizeof rest);
@@ -313,7 +219,7 @@ kire_status kire_mmd_from_vmd_motion(const kire_mmd_model *model, const kire_vmd
         }
     if (!st) st = copy_sections(like, out, err);
 done:
-    keys_free(&k);
+    kire_mmd_keys_free(&k);
     free(bm.joint);
     free(bm.bone);
     if (st) kire_vmd_free(out);

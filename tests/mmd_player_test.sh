@@ -37,6 +37,15 @@ for model in "${models[@]}"; do
         awk -v s="$scale" '{d=sqrt(($2-$5)^2+($3-$6)^2+($4-$7)^2)*s*100; if (d>w) w=d; n++} END {printf "%d %.2f", n, w}')
   echo "$name, demo motion: ${res%% *} of $n wrist/ankle positions compared, farthest ${res##* } cm from Kire's (after the player's IK)"
   [[ ${res%% *} == "$n" && $n -gt 0 ]] && awk -v w="${res##* }" 'BEGIN { exit !(w < 2.0) }' || { echo "FAIL: $name: the player's limbs are not where Kire put them"; fail=1; }
+  # 1b. The same as keyframes at the control points: the player reads Kire's Bezier curves as Kire does.
+  "$KIRE" convert "$T/d.bvh" -o "$T/$name.k.vmd" --pmx "$model" --emphasis 1 --keys blocks -q || fail=1
+  frames=$(seq 1 3 58)
+  timeout 180 node "$here/threejs/mmd_run.mjs" "$model" "$T/$name.k.vmd" "$T/k.png" "$bones" $frames > "$T/kp.txt" || { echo "FAIL: $name: keyframes page"; fail=1; }
+  "$DUMP" "$model" "$T/$name.k.vmd" "$bones" $frames > "$T/kk.txt"
+  res=$(join -j1 <(awk '{print $1":"$2, $3, $4, $5}' "$T/kk.txt" | sort) <(awk '{print $1":"$2, $3, $4, $5}' "$T/kp.txt" | sort) |
+        awk -v s="$scale" '{d=sqrt(($2-$5)^2+($3-$6)^2+($4-$7)^2)*s*100; if (d>w) w=d; n++} END {printf "%d %.2f", n, w}')
+  echo "$name, keyframes at the control points: ${res%% *} positions between and on keys, farthest ${res##* } cm from Kire's curves"
+  [[ ${res%% *} -gt 40 ]] && awk -v w="${res##* }" 'BEGIN { exit !(w < 2.0) }' || { echo "FAIL: $name: the player reads the curves otherwise"; fail=1; }
   # 2. A mocap walk: feet Kire planted stay planted in the player.
   [[ -f "$walk" ]] || continue
   scale=$("$KIRE" convert "$walk" -o "$T/$name.w.vmd" --pmx "$model" 2>&1 | sed -n 's/.* \([0-9.]*\) m per MMD unit.*/\1/p')

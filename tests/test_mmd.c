@@ -7,6 +7,7 @@
  */
 #include "test_util.h"
 
+#include "kire/clock.h"
 #include "kire/fit.h"
 #include "kire/mmd.h"
 #include "kire/render.h"
@@ -452,6 +453,62 @@ static void test_vmd_emphasis(void **state)
     kire_mmd_model_free(&model);
 }
 
+/* Keys at the control points: far fewer keys, wrists and feet within 1 cm of every-frame. */
+static void check_reduce(const kire_mmd_model *model, const kire_vmd *every, const kire_emphasis_report *rep, const char *label)
+{
+    int cap = 400000, *frames = malloc((size_t)cap * sizeof(int)), *bones = malloc((size_t)cap * sizeof(int));
+    int n = kire_mmd_control_frames(model, rep, frames, bones, cap);
+    kire_vmd keys;
+    kire_error err;
+    double t0 = kire_clock_seconds();
+    assert_int_equal(kire_vmd_reduce(model, every, frames, bones, n, NULL, &keys, &err), KIRE_OK);
+    double ms = (kire_clock_seconds() - t0) * 1e3, worst;
+    assert_int_equal(kire_vmd_compare(model, every, &keys, 0.08, &worst, &err), KIRE_OK);
+    print_message("%s: %d control-point keys; %d keys every frame -> %d keyframes (%.0f%%), wrists and feet within %.2f cm; %.0f ms\n",
+                  label, n, every->n_bone_keys, keys.n_bone_keys, 100.0 * keys.n_bone_keys / every->n_bone_keys, worst * 100, ms);
+    assert_true(worst <= 0.01);
+    assert_true(keys.n_bone_keys < every->n_bone_keys);
+    char path[256];
+    tmp_path(path, sizeof path, "keys.vmd");
+    assert_int_equal(kire_vmd_write(path, &keys, 1, &err), KIRE_OK);
+    unlink(path);
+    kire_vmd_free(&keys);
+    free(frames);
+    free(bones);
+}
+
+static void test_keys_at_control_points(void **state)
+{
+    (void)state;
+    kire_mmd_model std_model;
+    kire_motion demo, em;
+    kire_vmd every;
+    kire_error err;
+    assert_int_equal(kire_mmd_model_standard(&std_model, &err), KIRE_OK);
+    assert_int_equal(kire_demo_motion(8, 30, &demo, &err), KIRE_OK);
+    kire_emphasis_report rep;
+    assert_int_equal(kire_emphasize(&demo, NULL, &em, &rep, &err), KIRE_OK);
+    assert_int_equal(kire_mmd_from_motion(&em, &std_model, NULL, &every, NULL, &err), KIRE_OK);
+    check_reduce(&std_model, &every, &rep, "Kire's demo, emphasised, as VMD");
+    kire_vmd_free(&every);
+    kire_emphasis_report_free(&rep);
+    kire_motion_free(&em);
+    kire_motion_free(&demo);
+    kire_mmd_model_free(&std_model);
+    const char *pm = shared_path("mmd/models/miku_v2/miku_v2.pmd"), *pv = shared_path("mmd/motions/wavefile/wavefile_v2.vmd");
+    if (!pm || !pv) return;
+    kire_mmd_model model;
+    kire_vmd v;
+    assert_int_equal(kire_mmd_model_read(pm, &model, &err), KIRE_OK);
+    assert_int_equal(kire_vmd_read(pv, &v, &err), KIRE_OK);
+    assert_int_equal(kire_mmd_emphasize(&model, &v, NULL, &every, &rep, NULL, &err), KIRE_OK);
+    check_reduce(&model, &every, &rep, "wavefile on Miku, emphasised");
+    kire_vmd_free(&every);
+    kire_emphasis_report_free(&rep);
+    kire_vmd_free(&v);
+    kire_mmd_model_free(&model);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -463,6 +520,7 @@ int main(void)
         cmocka_unit_test(test_export_refuses_other_skeletons),
         cmocka_unit_test(test_vmd_motion_round_trip),
         cmocka_unit_test(test_vmd_emphasis),
+        cmocka_unit_test(test_keys_at_control_points),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

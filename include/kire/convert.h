@@ -29,9 +29,12 @@ typedef struct kire_convert_opts {
     int format;                  /* KIRE_FORMAT_AUTO (from the output's extension: .vmd or else BVH), _BVH, _VMD */
     const char *mmd_model;       /* VMD: the target model (.pmx/.pmd); NULL = the built-in standard model */
     kire_mmd_export_opts mmd;    /* VMD: scale, FK legs */
+    int vmd_keys;                /* VMD: KIRE_VMD_KEYS_EVERY_FRAME (default) or _BLOCKS: keyframes at the motion
+                                    blocks' control points with fitted Bezier curves (kire_vmd_reduce) */
 } kire_convert_opts;
 
 enum { KIRE_FORMAT_AUTO = 0, KIRE_FORMAT_BVH, KIRE_FORMAT_VMD };
+enum { KIRE_VMD_KEYS_EVERY_FRAME = 0, KIRE_VMD_KEYS_BLOCKS };
 
 void kire_convert_opts_default(kire_convert_opts *o);
 
@@ -45,6 +48,9 @@ typedef struct kire_convert_summary {
     double seconds;              /* wall time of the whole call */
     int format;                  /* what was written: KIRE_FORMAT_BVH or _VMD */
     kire_mmd_export_info mmd;    /* VMD: scale, frames, bones, leg IK */
+    int vmd_keys;                /* VMD: bone keys written */
+    int vmd_every_frame_keys;    /* VMD keyframes: the keys every frame would have taken */
+    double vmd_key_error_m;      /* VMD keyframes: farthest wrist or foot from the every-frame motion (m) */
 } kire_convert_summary;
 
 kire_status kire_convert(const char *input, const char *bvh_out, const kire_convert_opts *opts,

@@ -90,6 +90,11 @@ typedef struct kire_emphasis_report {
 kire_status kire_emphasize(const kire_motion *in, const kire_emphasis_opts *opts, kire_motion *out,
                            kire_emphasis_report *rep, kire_error *err);
 void kire_emphasis_report_free(kire_emphasis_report *rep);
+/* The control points' frames after emphasis, every limb's, rounded to the
+ * frames of a to_fps timeline (the motion's own rate times to_fps times
+ * its frame time): written to frames (capacity cap), sorted, no repeats;
+ * returns the count. */
+int kire_emphasis_control_frames(const kire_emphasis_report *rep, double to_fps, int *frames, int cap);
 
 /* ---- metrics ---- */
 typedef struct kire_block_metrics {

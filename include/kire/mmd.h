@@ -191,8 +191,37 @@ kire_status kire_mmd_from_vmd_motion(const kire_mmd_model *model, const kire_vmd
 kire_status kire_mmd_emphasize(const kire_mmd_model *model, const kire_vmd *in, const kire_emphasis_opts *opts,
                                kire_vmd *out, kire_emphasis_report *rep, kire_motion *emphasised, kire_error *err);
 
-/* Forward kinematics of model under the keys of one frame (IK not solved;
- * bones without a key at that frame stay at rest): world positions
+/* ---- keys at the control points ---- */
+typedef struct kire_vmd_reduce_opts {
+    double rot_tol_deg;               /* a bone's rotation within this of the every-frame motion (default 0.5) */
+    double pos_tol;                   /* a bone's position within this, model units (default 0.02: 1.6 mm) */
+} kire_vmd_reduce_opts;
+
+void kire_vmd_reduce_opts_default(kire_vmd_reduce_opts *o);
+
+/* An every-frame VMD (in, on model) as keyframes: each bone keyed at the
+ * frames given for it (frames[i] keys bone frame_bone[i], -1 or
+ * frame_bone NULL: every bone; 0 and the last frame always), each
+ * interval's Bezier curves (one per position axis, one for the rotation's
+ * slerp) fitted to the motion between its keys, and an interval the curves
+ * cannot follow within the tolerances split at its worst frame until every
+ * one does. Other sections copied. */
+kire_status kire_vmd_reduce(const kire_mmd_model *model, const kire_vmd *in, const int *frames, const int *frame_bone,
+                            int n_frames, const kire_vmd_reduce_opts *opts, kire_vmd *out, kire_error *err);
+
+/* The motion blocks' control points as VMD keys (kire_vmd_reduce's frames
+ * and bones): each limb's control points after emphasis, at 30 fps, for
+ * the model bones of that limb (腕 ひじ 手首 with their twists, 足 ひざ
+ * 足首 and 足ＩＫ), by Kire's joint names or MMD's. Returns the count. */
+int kire_mmd_control_frames(const kire_mmd_model *model, const kire_emphasis_report *rep, int *frames, int *bones, int cap);
+
+/* How far b's wrists and feet (the ankles' 足ＩＫ where the model has them)
+ * are from a's over their common frames, at scale metres per unit: *max_m. */
+kire_status kire_vmd_compare(const kire_mmd_model *model, const kire_vmd *a, const kire_vmd *b, double scale, double *max_m,
+                             kire_error *err);
+
+/* Forward kinematics of model under v at one frame (each bone's keys
+ * evaluated with their curves; IK not solved): world positions
  * [n_bones][3] in model units, MMD axes. */
 kire_status kire_mmd_pose(const kire_mmd_model *model, const kire_vmd *v, uint32_t frame, float *world_pos,
                           kire_error *err);

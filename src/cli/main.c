@@ -126,6 +126,8 @@ static void print_help(void)
            "  --pmx MODEL           VMD: the model to fit (.pmx or .pmd; default a standard MMD model)\n"
            "  --mmd-scale M         VMD: metres per MMD unit (default: from the model's leg length)\n"
            "  --fk-legs             VMD: legs as FK keys, leg IK turned off (default: 足ＩＫ keys, MMD's IK)\n"
+           "  --keys every|blocks   VMD (convert, emphasize): a key every frame (default), or keyframes at the\n"
+           "                        motion blocks' control points with fitted Bezier curves\n"
            "  --in-place            keep the hips over the origin (no travel)\n"
            "emphasis (convert, emphasize, blocks):\n"
            "  --emphasis S, --strength S  snap toward each block's start: 0 none, 1 default, up to 3\n"
@@ -325,6 +327,11 @@ static int parse_common(int argc, char **argv, cli_opts *o)
             o->conv.mmd.scale = d;
         } else if (is_convert && !strcmp(a, "--fk-legs")) {
             o->conv.mmd.fk_legs = 1;
+        } else if (is_convert && !strcmp(a, "--keys")) {
+            NEED_VAL;
+            if (!strcmp(val, "every")) o->conv.vmd_keys = KIRE_VMD_KEYS_EVERY_FRAME;
+            else if (!strcmp(val, "blocks")) o->conv.vmd_keys = KIRE_VMD_KEYS_BLOCKS;
+            else return usage_error("--keys must be every (a key every frame) or blocks (at the control points), not '%s'", val);
         } else if (is_convert && !strcmp(a, "--in-place")) {
             o->conv.in_place = 1;
         } else if (is_convert && !strcmp(a, "--per-frame")) {
@@ -441,6 +448,9 @@ static int cmd_convert(int argc, char **argv)
         fprintf(stderr, "kire: VMD for %s: %d bones x %d frames at 30 fps, %.4f m per MMD unit, legs %s\n",
                 o.conv.mmd_model ? o.conv.mmd_model : "the standard MMD model", sum.mmd.n_bones, sum.mmd.n_frames, sum.mmd.scale,
                 sum.mmd.leg_ik ? "by leg IK (足ＩＫ keyed)" : "as FK keys, leg IK turned off at frame 0");
+    if (!o.quiet && sum.format == KIRE_FORMAT_VMD && o.conv.vmd_keys == KIRE_VMD_KEYS_BLOCKS)
+        fprintf(stderr, "kire: keyframes at the motion blocks' control points: %d keys instead of %d, wrists and feet within %.2f cm\n",
+                sum.vmd_keys, sum.vmd_every_frame_keys, sum.vmd_key_error_m * 100);
     if (from_bvh) {
         if (!o.quiet) fprintf(stderr, "kire: %d frames at %.3g fps, %.1f s -> %s\n", sum.out_frames, sum.fps, sum.seconds, o.output);
         return 0;
@@ -467,6 +477,35 @@ static int ends_with(const char *s, const char *suf)
     return a >= b && !strcasecmp(s + a - b, suf);
 }
 
+/* An emphasised VMD as keyframes at its control points, with a line saying what it cost. */
+static kire_status vmd_keyframes_cli(const kire_mmd_model *model, const kire_emphasis_report *rep, kire_vmd *v, int quiet,
+                                     kire_error *err)
+{
+    int cap = 1;
+    for (int l = 0; l < KIRE_LIMB_COUNT; l++) cap += rep->limb[l].blocks.n_cp * 8;
+    int *frames = malloc((size_t)cap * sizeof(int)), *bones = malloc((size_t)cap * sizeof(int));
+    if (!frames || !bones) {
+        free(frames);
+        free(bones);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    }
+    int n = kire_mmd_control_frames(model, rep, frames, bones, cap);
+    kire_vmd keys;
+    double worst = 0;
+    kire_status st = kire_vmd_reduce(model, v, frames, bones, n, NULL, &keys, err);
+    if (!st) st = kire_vmd_compare(model, v, &keys, 0.08, &worst, err);
+    if (!st && !quiet)
+        fprintf(stderr, "kire: keyframes at the motion blocks' control points: %d keys instead of %d, wrists and feet within %.2f cm\n",
+                keys.n_bone_keys, v->n_bone_keys, worst * 100);
+    if (!st) {
+        kire_vmd_free(v);
+        *v = keys;
+    }
+    free(frames);
+    free(bones);
+    return st;
+}
+
 /* kire emphasize IN.bvh -o OUT.bvh and kire blocks INPUT: options after the command. */
 static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
 {
@@ -477,7 +516,7 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
     kire_fit_opts fit;
     kire_fit_opts_default(&fit);
     const char *in = NULL, *out = NULL, *stats = NULL, *plot = NULL, *pmx = NULL;
-    int force = 0, quiet = 0, on = 0;
+    int force = 0, quiet = 0, on = 0, keys_blocks = 0;
     double unit = 0;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
@@ -493,6 +532,11 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
             else plot = argv[++i];
         } else if (!strcmp(a, "--pmx") && val) {
             pmx = argv[++i];
+        } else if (!strcmp(a, "--keys") && val) {
+            i++;
+            if (!strcmp(val, "every")) keys_blocks = 0;
+            else if (!strcmp(val, "blocks")) keys_blocks = 1;
+            else return usage_error("--keys must be every (a key every frame) or blocks (at the control points), not '%s'", val);
         } else if (!strcmp(a, "--units") && val && !is_blocks) {
             i++;
             if (!strcmp(val, "cm")) unit = 0.01;
@@ -542,6 +586,7 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
         st = pmx ? kire_mmd_model_read(pmx, &model, &err) : kire_mmd_model_standard(&model, &err);
         if (st) return fail(&err);
         if (!(st = kire_vmd_read(in, &vin, &err))) st = kire_mmd_emphasize(&model, &vin, &e, &vout, &rep, &em, &err);
+        if (!st && keys_blocks) st = vmd_keyframes_cli(&model, &rep, &vout, quiet, &err);
         if (!st && out && ends_with(out, ".vmd")) st = kire_vmd_write(out, &vout, force, &err);
         else if (!st && out) {
             kire_bvh_write_opts wo = {unit, force};

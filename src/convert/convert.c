@@ -195,18 +195,70 @@ static kire_status load_model(const kire_convert_opts *o, int format, kire_mmd_m
     return st;
 }
 
-/* The motion into the open output, as BVH or as VMD keys on the model. */
+/* Every-frame VMD keys as keyframes at the motion blocks' control points. */
+static kire_status vmd_keyframes(const kire_mmd_model *model, const kire_emphasis_report *rep, kire_vmd *v,
+                                 kire_convert_summary *s, kire_error *err)
+{
+    kire_mmd_model std_model;
+    kire_status st = KIRE_OK;
+    if (!model && (st = kire_mmd_model_standard(&std_model, err))) return st;
+    const kire_mmd_model *mm = model ? model : &std_model;
+    int cap = 0;
+    for (int l = 0; l < KIRE_LIMB_COUNT; l++) cap += rep->limb[l].blocks.n_cp * 8;
+    int *frames = malloc(((size_t)cap + 1) * sizeof(int)), *bones = malloc(((size_t)cap + 1) * sizeof(int));
+    kire_vmd keys;
+    memset(&keys, 0, sizeof keys);
+    if (!frames || !bones) st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    else {
+        int n = kire_mmd_control_frames(mm, rep, frames, bones, cap);
+        s->vmd_every_frame_keys = v->n_bone_keys;
+        st = kire_vmd_reduce(mm, v, frames, bones, n, NULL, &keys, err);
+        if (!st) st = kire_vmd_compare(mm, v, &keys, s->mmd.scale, &s->vmd_key_error_m, err);
+        if (!st) {
+            kire_vmd_free(v);
+            *v = keys;
+        } else kire_vmd_free(&keys);
+    }
+    free(frames);
+    free(bones);
+    if (!model) kire_mmd_model_free(&std_model);
+    return st;
+}
+
+/* The motion into the open output, as BVH or as VMD keys on the model (keyframes at
+ * the control points of rep when the options ask for them). */
 static kire_status write_output(FILE *f, const kire_motion *m, const kire_convert_opts *o, int format,
-                                const kire_mmd_model *model, kire_convert_summary *s, kire_error *err)
+                                const kire_mmd_model *model, const kire_emphasis_report *rep, kire_convert_summary *s,
+                                kire_error *err)
 {
     s->format = format;
     if (format != KIRE_FORMAT_VMD) return kire_bvh_write_stream(f, m, o->bvh_unit > 0 ? o->bvh_unit : 0.01, err);
     kire_vmd v;
     kire_status st = kire_mmd_from_motion(m, model, &o->mmd, &v, &s->mmd, err);
     if (st) return st;
-    st = kire_vmd_write_stream(f, &v, err);
+    if (o->vmd_keys == KIRE_VMD_KEYS_BLOCKS && rep) st = vmd_keyframes(model, rep, &v, s, err);
+    s->vmd_keys = v.n_bone_keys;
+    if (!st) st = kire_vmd_write_stream(f, &v, err);
     kire_vmd_free(&v);
     return st;
+}
+
+/* Emphasis (or, for keyframes alone, segmentation at strength 0) with its report. */
+static kire_status emphasize_for_output(kire_motion *m, const kire_convert_opts *o, int format, kire_emphasis_report *rep,
+                                        int *have_rep, kire_error *err)
+{
+    *have_rep = 0;
+    int keys = format == KIRE_FORMAT_VMD && o->vmd_keys == KIRE_VMD_KEYS_BLOCKS;
+    if (!o->emphasize && !keys) return KIRE_OK;
+    kire_emphasis_opts e = o->emphasis;
+    if (!o->emphasize) e.strength = 0, e.hold = 0, e.cartoon = 0, e.step = 1;
+    kire_motion em;
+    kire_status st = kire_emphasize(m, &e, &em, keys ? rep : NULL, err);
+    if (st) return st;
+    kire_motion_free(m);
+    *m = em;
+    *have_rep = keys;
+    return KIRE_OK;
 }
 
 kire_status kire_convert_bvh(const char *input, const char *out, const kire_convert_opts *opts, kire_convert_summary *sum,
@@ -238,15 +290,13 @@ kire_status kire_convert_bvh(const char *input, const char *out, const kire_conv
         m = k;
         memset(&k, 0, sizeof k);
     }
-    if (o.emphasize) {
-        if ((st = kire_emphasize(&m, &o.emphasis, &k, NULL, err))) goto done;
-        kire_motion_free(&m);
-        m = k;
-        memset(&k, 0, sizeof k);
-    }
+    kire_emphasis_report rep;
+    int have_rep = 0;
+    if ((st = emphasize_for_output(&m, &o, format, &rep, &have_rep, err))) goto done;
     if (!(st = kire_atomic_open(&af, out, o.overwrite, err)) &&
-        !(st = write_output(af.f, &m, &o, format, have_model ? &model : NULL, &s, err)))
+        !(st = write_output(af.f, &m, &o, format, have_model ? &model : NULL, have_rep ? &rep : NULL, &s, err)))
         st = kire_atomic_commit(&af, err);
+    if (have_rep) kire_emphasis_report_free(&rep);
     s.out_frames = m.n_frames;
     s.fps = m.frame_time > 0 ? 1.0 / m.frame_time : 0;
 done:
@@ -303,14 +353,13 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
             m.local_pos[(size_t)k * m.skel.n_joints * 3] = 0;
             m.local_pos[(size_t)k * m.skel.n_joints * 3 + 2] = 0;
         }
-    if (o.emphasize) {
-        kire_motion em;
-        if ((st = kire_emphasize(&m, &o.emphasis, &em, NULL, err))) goto fail;
-        kire_motion_free(&m);
-        m = em;
-    }
-    if ((st = kire_atomic_open(&bvh, bvh_out, o.overwrite, err))) goto fail;
-    if ((st = write_output(bvh.f, &m, &o, format, have_model ? &model : NULL, &s, err))) goto fail;
+    kire_emphasis_report rep;
+    int have_rep = 0;
+    if ((st = emphasize_for_output(&m, &o, format, &rep, &have_rep, err))) goto fail;
+    if (!(st = kire_atomic_open(&bvh, bvh_out, o.overwrite, err)))
+        st = write_output(bvh.f, &m, &o, format, have_model ? &model : NULL, have_rep ? &rep : NULL, &s, err);
+    if (have_rep) kire_emphasis_report_free(&rep);
+    if (st) goto fail;
     /* Everything succeeded: commit the outputs. */
     if ((st = kire_atomic_commit(&bvh, err))) goto fail;
     if (sink.opened && (st = kire_landmarks_writer_commit(&sink.writer, err))) {

@@ -728,3 +728,21 @@ fail:
     kire_emphasis_report_free(&r);
     return st;
 }
+
+static int cmp_int(const void *a, const void *b) { return *(const int *)a - *(const int *)b; }
+
+int kire_emphasis_control_frames(const kire_emphasis_report *rep, double to_fps, int *frames, int cap)
+{
+    int n = 0;
+    double k = to_fps * rep->base.frame_time;
+    for (int l = 0; l < KIRE_LIMB_COUNT; l++) {
+        const kire_limb_report *lr = &rep->limb[l];
+        if (!lr->found || !lr->cp_new_frame) continue;
+        for (int i = 0; i < lr->blocks.n_cp && n < cap; i++) frames[n++] = (int)lround(lr->cp_new_frame[i] * k);
+    }
+    qsort(frames, (size_t)n, sizeof *frames, cmp_int);
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (!m || frames[i] != frames[m - 1]) frames[m++] = frames[i];
+    return m;
+}

@@ -17,11 +17,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Linear, as MikuMikuDance itself writes it: row 0 holds x1 y1 x2 y2 of X, Y, Z and
+ * the rotation interleaved; each next row is the one before shifted by a byte, padded
+ * with 1, 0, 0 (readers that take a channel from its own row, and those that take
+ * all four from row 0, read the same curves). */
 const uint8_t kire_vmd_interp_linear[64] = {
-    20, 20, 0,   0,   20,  20,  20,  20,  107, 107, 107, 107, 107, 107, 107, 107, /* X, and the physics bytes */
-    20, 20, 20,  20,  20,  20,  20,  107, 107, 107, 107, 107, 107, 107, 107, 0,
-    20, 20, 20,  20,  20,  20,  107, 107, 107, 107, 107, 107, 107, 107, 0,   0,
-    20, 20, 20,  20,  20,  107, 107, 107, 107, 107, 107, 107, 107, 0,   0,   0,
+    20, 20, 20, 20, 20, 20, 20, 20, 107, 107, 107, 107, 107, 107, 107, 107,
+    20, 20, 20, 20, 20, 20, 20, 107, 107, 107, 107, 107, 107, 107, 107, 1,
+    20, 20, 20, 20, 20, 20, 107, 107, 107, 107, 107, 107, 107, 107, 1,   0,
+    20, 20, 20, 20, 20, 107, 107, 107, 107, 107, 107, 107, 107, 1,   0,   0,
 };
 
 static const char MAGIC_NEW[] = "Vocaloid Motion Data 0002", MAGIC_OLD[] = "Vocaloid Motion Data file";

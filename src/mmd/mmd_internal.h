@@ -19,4 +19,7 @@ void kire_mmd_eval_bone(const kire_vmd *v, const bone_keys *k, int b, double t, 
 /* Channel c (0..2 position X Y Z, 3 rotation) of an interpolation block at t in [0, 1]. */
 double kire_vmd_bezier(const uint8_t *interp, int c, double t);
 
+/* b gets a's header, morph, camera, light, shadow and property keys (copies); its bone keys are left alone. */
+kire_status kire_vmd_copy_sections(const kire_vmd *a, kire_vmd *b, kire_error *err);
+
 #endif

@@ -127,7 +127,7 @@ done:
 }
 
 /* Morphs, camera, light, shadow and IK keys, the header: copied. */
-static kire_status copy_sections(const kire_vmd *a, kire_vmd *b, kire_error *err)
+kire_status kire_vmd_copy_sections(const kire_vmd *a, kire_vmd *b, kire_error *err)
 {
     memcpy(b->magic, a->magic, sizeof b->magic);
     memcpy(b->model_name, a->model_name, sizeof b->model_name);
@@ -217,7 +217,7 @@ kire_status kire_mmd_from_vmd_motion(const kire_mmd_model *model, const kire_vmd
             memcpy(key->pos, pos, sizeof pos);
             key->rot[0] = rot[1], key->rot[1] = rot[2], key->rot[2] = rot[3], key->rot[3] = rot[0];
         }
-    if (!st) st = copy_sections(like, out, err);
+    if (!st) st = kire_vmd_copy_sections(like, out, err);
 done:
     kire_mmd_keys_free(&k);
     free(bm.joint);

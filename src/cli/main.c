@@ -439,6 +439,8 @@ static int cmd_convert(int argc, char **argv)
     install_signals();
     kire_convert_summary sum;
     int from_bvh = ends_with(o.input, ".bvh");
+    if (ends_with(o.input, ".vmd"))
+        return usage_error("a VMD is not a video: to change it use kire emphasize %s -o OUT.vmd|OUT.bvh --pmx MODEL", o.input);
     if (from_bvh && same_file(o.input, o.output)) return usage_error("the output %s is the input: write to a new file", o.output);
     kire_status st = from_bvh ? kire_convert_bvh(o.input, o.output, &o.conv, &sum, &err)
                               : kire_convert(o.input, o.output, &o.conv, &sum, &err);

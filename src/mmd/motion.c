@@ -80,8 +80,9 @@ kire_status kire_mmd_to_motion(const kire_mmd_model *model, const kire_vmd *v, d
     uint32_t last = 0;
     for (int i = 0; i < v->n_bone_keys; i++)
         if (kire_mmd_bone_find(model, v->bone_keys[i].name) >= 0 && v->bone_keys[i].frame > last) last = v->bone_keys[i].frame;
-    if (last > 30 * 3600 * 3) {
-        st = kire_error_set(err, KIRE_ERR_UNSUPPORTED, "the motion's last key is at frame %u: over three hours", last);
+    if ((uint64_t)last * (uint64_t)bm.n_joints > (uint64_t)30 * 3600 * 200) {
+        st = kire_error_set(err, KIRE_ERR_UNSUPPORTED, "the motion's last key is at frame %u (%.0f min) on %d bones: over an hour of "
+                            "200 bones, more than Kire takes", last, last / 1800.0, bm.n_joints);
         goto done;
     }
     for (int j = 0; j < bm.n_joints; j++) {
@@ -140,18 +141,18 @@ kire_status kire_vmd_copy_sections(const kire_vmd *a, kire_vmd *b, kire_error *e
     b->property_keys = calloc((size_t)a->n_property_keys + 1, sizeof *b->property_keys);
     if (!b->morph_keys || !b->camera || !b->light || !b->shadow || !b->property_keys)
         return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
-    memcpy(b->morph_keys, a->morph_keys, (size_t)a->n_morph_keys * sizeof *b->morph_keys);
+    if (a->n_morph_keys) memcpy(b->morph_keys, a->morph_keys, (size_t)a->n_morph_keys * sizeof *b->morph_keys);
     b->n_morph_keys = a->n_morph_keys;
-    memcpy(b->camera, a->camera, (size_t)a->n_camera * 61);
-    memcpy(b->light, a->light, (size_t)a->n_light * 28);
-    memcpy(b->shadow, a->shadow, (size_t)a->n_shadow * 9);
+    if (a->n_camera) memcpy(b->camera, a->camera, (size_t)a->n_camera * 61);
+    if (a->n_light) memcpy(b->light, a->light, (size_t)a->n_light * 28);
+    if (a->n_shadow) memcpy(b->shadow, a->shadow, (size_t)a->n_shadow * 9);
     b->n_camera = a->n_camera, b->n_light = a->n_light, b->n_shadow = a->n_shadow;
     for (int i = 0; i < a->n_property_keys; i++) {
         kire_vmd_property_key *d = &b->property_keys[i];
         *d = a->property_keys[i];
         d->ik = malloc(((size_t)d->n_ik + 1) * sizeof *d->ik);
         if (!d->ik) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
-        memcpy(d->ik, a->property_keys[i].ik, (size_t)d->n_ik * sizeof *d->ik);
+        if (d->n_ik) memcpy(d->ik, a->property_keys[i].ik, (size_t)d->n_ik * sizeof *d->ik);
         b->n_property_keys = i + 1;
     }
     return KIRE_OK;

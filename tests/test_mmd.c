@@ -381,6 +381,8 @@ static void test_vmd_motion_round_trip(void **state)
     kire_mmd_model_free(&model);
 }
 
+static int cmp_key_bytes(const void *a, const void *b) { return memcmp(a, b, sizeof(kire_vmd_bone_key)); }
+
 /* Kire's emphasis on an MMD dance: the hands snap per movement, their paths
  * are kept; bones it does not touch keep their own keys; strength 0 gives
  * the file's keys back. On the shared dance and on Kire's own exported VMD. */
@@ -421,11 +423,15 @@ static void check_vmd_emphasis(const kire_mmd_model *model, const kire_vmd *v, c
     kire_emphasis_metrics_free(&met);
     kire_emphasis_report_free(&rep);
     kire_motion_free(&em);
-    o.strength = 0;
+    o.strength = 0; /* every key back, those of bones the model lacks too */
     assert_int_equal(kire_mmd_emphasize(model, v, &o, &out, NULL, NULL, &err), KIRE_OK);
-    int known = 0;
-    for (int j = 0; j < v->n_bone_keys; j++) known += kire_mmd_bone_find(model, v->bone_keys[j].name) >= 0;
-    assert_int_equal(out.n_bone_keys, known);
+    assert_int_equal(out.n_bone_keys, v->n_bone_keys);
+    kire_vmd_bone_key *a = malloc((size_t)v->n_bone_keys * sizeof *a);
+    memcpy(a, v->bone_keys, (size_t)v->n_bone_keys * sizeof *a);
+    qsort(a, (size_t)v->n_bone_keys, sizeof *a, cmp_key_bytes);
+    qsort(out.bone_keys, (size_t)out.n_bone_keys, sizeof *a, cmp_key_bytes);
+    assert_memory_equal(a, out.bone_keys, (size_t)v->n_bone_keys * sizeof *a);
+    free(a);
     kire_vmd_free(&out);
 }
 

@@ -178,8 +178,9 @@ kire_status kire_mmd_to_motion(const kire_mmd_model *model, const kire_vmd *v, d
  * changed[bone] marks (changed NULL: all) keyed at every frame, rotations
  * and positions from m; the other bones keep like's own keys and curves. A
  * folded twist takes its own key from like at twist_time[f * n_bones +
- * bone] (NULL: frame f) and the bone below it the rest of the product. The
- * other sections (morphs, camera, light, shadow, IK) are copied from like. */
+ * bone] (NULL: frame f) and the bone below it the rest of the product.
+ * Keys of bones the model lacks, and the other sections (morphs, camera,
+ * light, shadow, IK), are copied from like. */
 kire_status kire_mmd_from_vmd_motion(const kire_mmd_model *model, const kire_vmd *like, const kire_motion *m, double scale,
                                      const float *twist_time, const unsigned char *changed, kire_vmd *out,
                                      kire_error *err);

@@ -235,7 +235,20 @@ kire_status kire_vmd_reduce(const kire_mmd_model *model, const kire_vmd *in, con
         for (int f = 0; f < F; f++) kire_mmd_eval_bone(in, &bk, b, f, t.pos[f], t.rot[f]);
         st = reduce_track(&t, fr, nf, &o, &in->bone_keys[bk.idx[bk.start[b]]], out, &cap, buf, err);
     }
-    /* The other sections as they were. */
+    /* Keys of bones the model lacks as they were, and the other sections. */
+    for (int i = 0; i < in->n_bone_keys && !st; i++) {
+        if (kire_mmd_bone_find(model, in->bone_keys[i].name) >= 0) continue;
+        if (out->n_bone_keys + 1 > cap) {
+            int nc = (out->n_bone_keys + 1) * 2;
+            kire_vmd_bone_key *nk = realloc(out->bone_keys, (size_t)nc * sizeof *nk);
+            if (!nk) {
+                st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+                break;
+            }
+            out->bone_keys = nk, cap = nc;
+        }
+        out->bone_keys[out->n_bone_keys++] = in->bone_keys[i];
+    }
     if (!st) st = kire_vmd_copy_sections(in, out, err);
 done:
     free(fr);

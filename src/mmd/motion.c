@@ -174,8 +174,10 @@ kire_status kire_mmd_from_vmd_motion(const kire_mmd_model *model, const kire_vmd
     }
     const int J = bm.n_joints, F = m->n_frames, nb = model->n_bones;
     /* Changed bones the input keys get every frame; unchanged ones keep their own keys and curves. */
-    size_t n_keys = 0;
+    size_t n_keys = 0, foreign = 0;
     for (int b = 0; b < nb; b++) n_keys += !k.count[b] ? 0 : !changed || changed[b] ? (size_t)F : (size_t)k.count[b];
+    for (int i = 0; i < like->n_bone_keys; i++) foreign += kire_mmd_bone_find(model, like->bone_keys[i].name) < 0;
+    n_keys += foreign; /* keys of bones the model lacks go through as they are */
     out->bone_keys = calloc(n_keys + 1, sizeof *out->bone_keys);
     if (!out->bone_keys) {
         st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory for %zu keys", n_keys);
@@ -184,6 +186,8 @@ kire_status kire_mmd_from_vmd_motion(const kire_mmd_model *model, const kire_vmd
     for (int b = 0; b < nb; b++)
         if (k.count[b] && changed && !changed[b])
             for (int i = 0; i < k.count[b]; i++) out->bone_keys[out->n_bone_keys++] = like->bone_keys[k.idx[k.start[b] + i]];
+    for (int i = 0; i < like->n_bone_keys && foreign; i++)
+        if (kire_mmd_bone_find(model, like->bone_keys[i].name) < 0) out->bone_keys[out->n_bone_keys++] = like->bone_keys[i];
     for (int f = 0; f < F; f++)
         for (int b = 0; b < nb; b++) {
             if (!k.count[b] || (changed && !changed[b])) continue;

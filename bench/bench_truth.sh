@@ -29,7 +29,7 @@ echo "[" > "$T/all.json"
 first=1
 row() { # clip method json
   local j="$3"
-  get() { echo "$j" | sed -n "s/.*\"$1\": \([-0-9.na]*\).*/\1/p"; }
+  get() { echo "$j" | sed -n "s/.*\"$1\": \([-0-9.a-z]*\).*/\1/p"; }
   printf "| %s | %s | %s | %s | %s | %s | %s (%s) | %s | %s / %s | %s | %s |\n" "$1" "$2" "$(get frames)" "$(get mpjpe_mm)" \
     "$(get pa_mpjpe_mm)" "$(get accel_err_mm)" "$(get jitter_mm)" "$(get jitter_true_mm)" "$(get foot_slide_mm)" \
     "$(get penetration_mm)" "$(get floating_mm)" "$(get bone_std_mm)" "$(get hand_peak_ratio)"

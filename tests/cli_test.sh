@@ -73,6 +73,13 @@ cp "$T/demo.bvh" "$T/same.bvh"
 msg=$("$KIRE" resample "$T/same.bvh" -o "$T/same.bvh" --fps 24 --force 2>&1); rc=$?
 check "resample onto its input" 2 $rc
 cmp -s "$T/demo.bvh" "$T/same.bvh" || { echo "FAIL: resample overwrote its input"; failn=$((failn+1)); }
+# Numbers a user cannot mean (nan, inf) are refused like any bad number; kire score writes JSON (null, never nan).
+expect_fail "--still nan" 2 "$T/x.bvh" emphasize "$T/demo.bvh" -o "$T/x.bvh" --still nan
+expect_fail "--strength inf" 2 "$T/x.bvh" emphasize "$T/demo.bvh" -o "$T/x.bvh" --strength inf
+expect_fail "--fps nan" 2 "$T/x.bvh" resample "$T/demo.bvh" -o "$T/x.bvh" --fps nan
+"$KIRE" score --bvh "$T/demo.bvh" > "$T/score.json"; check "score without truth" 0 $?
+python3 -c "import json,sys; json.load(open(sys.argv[1]), parse_constant=lambda c: sys.exit('not JSON: ' + c))" "$T/score.json" ||
+  { echo "FAIL: kire score is not JSON: $(cat "$T/score.json")"; failn=$((failn+1)); }
 # MikuMikuDance: a BVH to VMD (leg IK, FK legs), VMD back through emphasis; bad VMD/PMX inputs refused.
 "$KIRE" convert "$T/demo.bvh" -o "$T/demo.vmd" -q; check "BVH to VMD" 0 $?
 [[ $(head -c 25 "$T/demo.vmd") == "Vocaloid Motion Data 0002" ]] || { echo "FAIL: demo.vmd header"; failn=$((failn+1)); }

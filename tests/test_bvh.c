@@ -171,6 +171,13 @@ static void test_broken_files(void **state)
         {"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 1 Zrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\nnan\n", 10},
         {"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 9 Zrotation\n}\n", 5},
         {"not a bvh at all", 1},
+        /* One frame a line with exactly the channels' values; the frame count honest (issue 11). */
+        {"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 2 Zrotation Xrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n1 2 3\n4 5\n", 10},
+        {"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 2 Zrotation Xrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n1\n2 3\n", 10},
+        {"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 1 Zrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n1\n2\n3\n", 11},
+        {"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 1 Zrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n1\njunk\n", 11},
+        {"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 1 Zrotation\n}\nMOTION\nFrames: 9000000\nFrame Time: 0.1\n1\n", 9},
+        {"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 0\n}\nMOTION\nFrames: 5\nFrame Time: 0.1\n", 9},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         kire_motion m;
@@ -180,6 +187,7 @@ static void test_broken_files(void **state)
         char want[64];
         snprintf(want, sizeof want, "broken.bvh:%d:", bad[i].line);
         if (!strstr(err.msg, want)) fail_msg("case %zu: '%s' does not name %s", i, err.msg, want);
+        if (i >= 8) print_message("%s\n", err.msg);
     }
     /* Every truncation of a valid file is an error or a valid motion, never a crash. */
     size_t n = strlen(good);

@@ -161,7 +161,7 @@ static int parse_double(const char *s, double *out)
     char *end;
     errno = 0;
     double v = strtod(s, &end);
-    if (errno || end == s || *end) return 0;
+    if (errno || end == s || *end || !isfinite(v)) return 0; /* nan and inf are not numbers a user means */
     *out = v;
     return 1;
 }
@@ -715,11 +715,17 @@ static int cmd_score(int argc, char **argv)
     kire_track3d_free(&pr);
     if (st) return fail(&err);
     /* One JSON object on stdout: the figures, mm (per frame, per frame^2, per frame^3). */
-    printf("{\"frames\": %d, \"mpjpe_mm\": %.2f, \"pa_mpjpe_mm\": %.2f, \"accel_err_mm\": %.3f, \"jitter_mm\": %.3f, "
-           "\"jitter_true_mm\": %.3f, \"foot_slide_mm\": %.3f, \"penetration_mm\": %.2f, \"floating_mm\": %.2f, "
-           "\"bone_std_mm\": %.3f, \"hand_peak_ratio\": %.3f}\n",
-           s.frames, s.mpjpe_mm, s.pa_mpjpe_mm, s.accel_err_mm, s.jitter_mm, s.jitter_true_mm, s.foot_slide_mm,
-           s.penetration_mm, s.floating_mm, s.bone_std_mm, s.hand_peak_ratio);
+    /* A figure that does not apply (no contacts, no truth) is null: JSON has no nan. */
+    const char *names[] = {"mpjpe_mm", "pa_mpjpe_mm", "accel_err_mm", "jitter_mm", "jitter_true_mm", "foot_slide_mm",
+                           "penetration_mm", "floating_mm", "bone_std_mm", "hand_peak_ratio"};
+    const double vals[] = {s.mpjpe_mm, s.pa_mpjpe_mm, s.accel_err_mm, s.jitter_mm, s.jitter_true_mm, s.foot_slide_mm,
+                           s.penetration_mm, s.floating_mm, s.bone_std_mm, s.hand_peak_ratio};
+    printf("{\"frames\": %d", s.frames);
+    for (size_t k = 0; k < sizeof vals / sizeof vals[0]; k++) {
+        if (isfinite(vals[k])) printf(", \"%s\": %.3f", names[k], vals[k]);
+        else printf(", \"%s\": null", names[k]);
+    }
+    printf("}\n");
     return 0;
 }
 

@@ -250,21 +250,56 @@ kire_status kire_bvh_parse(const char *text, size_t len, const char *name, const
         st = kire_error_set(err, KIRE_ERR_UNSUPPORTED, "%s: %d frames x %d joints is too large", name, b.n_frames, b.n);
         goto done;
     }
+    if (b.n_frames > 0 && b.total_channels == 0) {
+        st = lerr(&lx, "no joint has CHANNELS: a motion needs at least the root's");
+        goto done;
+    }
+    /* Memory as the file holds it: every value takes at least two bytes ("0 "). */
+    if ((double)total > (double)(lx.end - lx.p) / 2 + 1) {
+        char what[160];
+        snprintf(what, sizeof what, "'Frames: %d' with %d channels is more than the rest of the file holds", b.n_frames,
+                 b.total_channels);
+        st = lerr(&lx, what);
+        goto done;
+    }
     values = malloc((total ? total : 1) * sizeof(float));
     if (!values) {
         st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory reading %s", name);
         goto done;
     }
+    /* One frame a line, exactly the channels' count of numbers on it, and nothing after the last frame. */
+    int frame_line = lx.tline;
     for (size_t i = 0; i < total; i++) {
         double v;
-        if (!next(&lx) || !tok_num(&lx, &v)) {
-            char what[160];
-            snprintf(what, sizeof what, "frame %zu of %d: expected %d channel values", i / (size_t)b.total_channels + 1,
-                     b.n_frames, b.total_channels);
+        size_t col = i % (size_t)b.total_channels, fr = i / (size_t)b.total_channels + 1;
+        int got = next(&lx) && tok_num(&lx, &v);
+        char what[200];
+        if (got && col == 0 && lx.tline == frame_line) {
+            snprintf(what, sizeof what, "frame %zu has more than %d values on its line (one per channel)", fr - 1, b.total_channels);
             st = lerr(&lx, what);
             goto done;
         }
+        if (got && col > 0 && lx.tline != frame_line) {
+            snprintf(what, sizeof what, "frame %zu has %zu values on its line, the joints' CHANNELS need %d", fr, col,
+                     b.total_channels);
+            lx.tline = frame_line;
+            st = kire_error_set(err, KIRE_ERR_FORMAT, "%s:%d: %s", name, frame_line, what);
+            goto done;
+        }
+        if (!got) {
+            snprintf(what, sizeof what, "frame %zu of %d: expected %d channel values", fr, b.n_frames, b.total_channels);
+            st = lerr(&lx, what);
+            goto done;
+        }
+        if (col == 0) frame_line = lx.tline;
         values[i] = (float)v;
+    }
+    if (next(&lx)) {
+        char what[200];
+        snprintf(what, sizeof what, "more data after the %d frames 'Frames:' gives (a frame line too long, or the count wrong)",
+                 b.n_frames);
+        st = lerr(&lx, what);
+        goto done;
     }
     /* Convert: units -> metres, degrees -> radians, Euler -> quaternions. */
     b.skel.n_joints = b.n;

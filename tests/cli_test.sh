@@ -73,6 +73,16 @@ cp "$T/demo.bvh" "$T/same.bvh"
 msg=$("$KIRE" resample "$T/same.bvh" -o "$T/same.bvh" --fps 24 --force 2>&1); rc=$?
 check "resample onto its input" 2 $rc
 cmp -s "$T/demo.bvh" "$T/same.bvh" || { echo "FAIL: resample overwrote its input"; failn=$((failn+1)); }
+# Two outputs on one path, or an output on the input, are refused before any work (and leave the input as it was).
+cp "$T/demo.bvh" "$T/keep.bvh"
+expect_fail "stats onto the output" 2 "$T/y.bvh" emphasize "$T/demo.bvh" -o "$T/y.bvh" --stats "$T/y.bvh" --force
+expect_fail "landmarks onto the output" 2 "$T/y.bvh" convert "$T/demo.mp4" -o "$T/y.bvh" --landmarks "$T/y.bvh"
+"$KIRE" convert "$T/demo.mp4" -o "$T/z.bvh" --overlay "$T/demo.mp4" --force 2>/dev/null; check "overlay onto the input" 2 $?
+"$KIRE" emphasize "$T/keep.bvh" -o "$T/keep.bvh" --force 2>/dev/null; check "emphasize onto its input" 2 $?
+cmp -s "$T/demo.bvh" "$T/keep.bvh" || { echo "FAIL: an input was overwritten"; failn=$((failn+1)); }
+[[ -s "$T/demo.mp4" ]] || { echo "FAIL: the video input was overwritten"; failn=$((failn+1)); }
+# kire COMMAND --help prints the usage.
+"$KIRE" convert --help | grep -q "kire convert INPUT" && "$KIRE" blocks --help >/dev/null; check "COMMAND --help" 0 $?
 # Numbers a user cannot mean (nan, inf) are refused like any bad number; kire score writes JSON (null, never nan).
 expect_fail "--still nan" 2 "$T/x.bvh" emphasize "$T/demo.bvh" -o "$T/x.bvh" --still nan
 expect_fail "--strength inf" 2 "$T/x.bvh" emphasize "$T/demo.bvh" -o "$T/x.bvh" --strength inf

@@ -71,6 +71,7 @@ static int progress_cb(void *user, const kire_progress *p)
 
 static int ends_with(const char *s, const char *suf);
 static int same_file(const char *a, const char *b);
+static int outputs_collide(const char *input, const char *const *outs, int n);
 
 static int fail(const kire_error *e)
 {
@@ -439,6 +440,8 @@ static int cmd_convert(int argc, char **argv)
     o.conv.overwrite = o.force;
     install_signals();
     kire_convert_summary sum;
+    const char *outs[3] = {o.output, o.conv.landmarks_out, o.conv.overlay_out};
+    if ((rc = outputs_collide(o.input, outs, 3)) >= 0) return rc;
     int from_bvh = ends_with(o.input, ".bvh");
     if (ends_with(o.input, ".vmd"))
         return usage_error("a VMD is not a video: to change it use kire emphasize %s -o OUT.vmd|OUT.bvh --pmx MODEL", o.input);
@@ -572,7 +575,9 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
     if ((out && kire_output_check(out, force, &err)) || (stats && kire_output_check(stats, force, &err)) ||
         (plot && kire_output_check(plot, force, &err)))
         return fail(&err);
-    if (out && same_file(in, out)) return usage_error("the output %s is the input: write to a new file", out);
+    const char *outs[3] = {out, stats, plot};
+    int rc_c = outputs_collide(in, outs, 3);
+    if (rc_c >= 0) return rc_c;
     install_signals();
     kire_motion m;
     kire_fit_info fi;
@@ -783,6 +788,21 @@ static int same_file(const char *a, const char *b)
     return stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
 }
 
+/* Refuses before any work an output that is the input or another output (by
+ * name, or the same existing file). Returns an exit code, or -1 if all differ. */
+static int outputs_collide(const char *input, const char *const *outs, int n)
+{
+    for (int i = 0; i < n; i++) {
+        if (!outs[i]) continue;
+        if (input && (!strcmp(outs[i], input) || same_file(outs[i], input)))
+            return usage_error("the output %s is the input: write to a new file", outs[i]);
+        for (int j = i + 1; j < n; j++)
+            if (outs[j] && (!strcmp(outs[i], outs[j]) || same_file(outs[i], outs[j])))
+                return usage_error("two outputs are the same file %s: give each its own path", outs[i]);
+    }
+    return -1;
+}
+
 /* kire resample IN.bvh -o OUT.bvh --fps N */
 static int cmd_resample(int argc, char **argv)
 {
@@ -830,6 +850,11 @@ int main(int argc, char **argv)
         print_help();
         return argc < 2 ? 2 : 0;
     }
+    for (int i = 2; i < argc; i++)
+        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) { /* kire COMMAND --help */
+            print_help();
+            return 0;
+        }
     if (!strcmp(argv[1], "--version")) {
         printf("kire %s\n", KIRE_VERSION);
         return 0;

@@ -216,6 +216,14 @@ kire_status kire_vmd_reduce(const kire_mmd_model *model, const kire_vmd *in, con
  * 足首 and 足ＩＫ), by Kire's joint names or MMD's. Returns the count. */
 int kire_mmd_control_frames(const kire_mmd_model *model, const kire_emphasis_report *rep, int *frames, int *bones, int cap);
 
+/* Every-frame v (on model; NULL: the built-in standard model) turned, in
+ * place, into keyframes at the control points of rep (kire_mmd_control_frames
+ * then kire_vmd_reduce). every (may be NULL) receives the keys it had,
+ * max_m (may be NULL) how far its wrists and feet moved (kire_vmd_compare,
+ * scale metres per unit). */
+kire_status kire_mmd_keyframes(const kire_mmd_model *model, const kire_emphasis_report *rep, double scale, kire_vmd *v,
+                               int *every, double *max_m, kire_error *err);
+
 /* How far b's wrists and feet (the ankles' 足ＩＫ where the model has them)
  * are from a's over their common frames, at scale metres per unit: *max_m. */
 kire_status kire_vmd_compare(const kire_mmd_model *model, const kire_vmd *a, const kire_vmd *b, double scale, double *max_m,

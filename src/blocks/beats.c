@@ -4,6 +4,7 @@
  * seed's stops and acute turns (kire_segment_limb).
  */
 #include "kire/blocks.h"
+#include "blocks_internal.h"
 #include "path.h"
 
 #include <math.h>
@@ -170,37 +171,6 @@ static int merge_close(kire_blocks *b, const double *v, int F, int gap)
     return dropped;
 }
 
-/* Blocks again from the boundary flags. */
-static kire_status rebuild_blocks(kire_blocks *b, kire_error *err)
-{
-    int nb = 0;
-    for (int i = 0; i < b->n_cp; i++) nb += b->cp_boundary[i];
-    nb = nb > 1 ? nb - 1 : 1;
-    int *first = malloc((size_t)nb * sizeof(int)), *last = malloc((size_t)nb * sizeof(int));
-    if (!first || !last) {
-        free(first);
-        free(last);
-        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory segmenting");
-    }
-    free(b->block_first);
-    free(b->block_last);
-    b->block_first = first;
-    b->block_last = last;
-    b->n_blocks = 0;
-    for (int i = 1, prev = 0; i < b->n_cp; i++)
-        if (b->cp_boundary[i]) {
-            first[b->n_blocks] = prev;
-            last[b->n_blocks] = i;
-            b->n_blocks++;
-            prev = i;
-        }
-    if (b->n_blocks == 0) {
-        first[0] = last[0] = 0;
-        b->n_blocks = 1;
-    }
-    return KIRE_OK;
-}
-
 /* The seed's rules and the beats on a trajectory at its own rate. */
 static kire_status segment_beats(const float *x, int F, double dt, double spacing_m, const kire_block_opts *o,
                                  kire_blocks *b, kire_error *err)
@@ -245,7 +215,7 @@ static kire_status segment_beats(const float *x, int F, double dt, double spacin
         if (!in_stop[beats[i]]) beats[added++] = beats[i];
     insert_boundaries(b, x, beats, added); /* within kire_segment's 2F + 2 control points */
     added += merge_close(b, v, F, (int)lround(0.5 * o->beat_min_s / dt));
-    if (added) st = rebuild_blocks(b, err);
+    if (added) st = kire_blocks_index(b, err);
 done:
     free(v);
     free(keep);
@@ -335,7 +305,7 @@ kire_status kire_segment_limb(const float *x, int F, double dt, double spacing_m
     b->n_cp = n;
     kire_blocks_free(&bc);
     snap_to_minima(b, x, F, dt, o->beat_smooth_s, (int)ceil(1 / rate));
-    st = rebuild_blocks(b, err);
+    st = kire_blocks_index(b, err);
     if (st) kire_blocks_free(b);
     return st;
 }

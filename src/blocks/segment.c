@@ -3,6 +3,7 @@
  * their reconstruction (seed step 4).
  */
 #include "kire/blocks.h"
+#include "blocks_internal.h"
 #include "path.h"
 
 #include <math.h>
@@ -36,6 +37,36 @@ static double dist3(const float *a, const float *b)
 {
     double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
     return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+kire_status kire_blocks_index(kire_blocks *b, kire_error *err)
+{
+    int nb = 0;
+    for (int i = 0; i < b->n_cp; i++) nb += b->cp_boundary[i];
+    nb = nb > 1 ? nb - 1 : 1;
+    int *first = malloc((size_t)nb * sizeof(int)), *last = malloc((size_t)nb * sizeof(int));
+    if (!first || !last) {
+        free(first);
+        free(last);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory segmenting");
+    }
+    free(b->block_first);
+    free(b->block_last);
+    b->block_first = first;
+    b->block_last = last;
+    b->n_blocks = 0;
+    for (int i = 1, prev = 0; i < b->n_cp; i++)
+        if (b->cp_boundary[i]) {
+            first[b->n_blocks] = prev;
+            last[b->n_blocks] = i;
+            b->n_blocks++;
+            prev = i;
+        }
+    if (b->n_blocks == 0) { /* a single-frame trajectory */
+        first[0] = last[0] = 0;
+        b->n_blocks = 1;
+    }
+    return KIRE_OK;
 }
 
 kire_status kire_segment(const float *x, int F, double spacing, int still, double acute_deg, kire_blocks *b,
@@ -113,29 +144,9 @@ kire_status kire_segment(const float *x, int F, double spacing, int still, doubl
     free(stop_end);
     b->n_cp = n;
     /* 3. blocks from boundary to boundary */
-    int nb = 0;
-    for (int i = 0; i < n; i++) nb += b->cp_boundary[i];
-    nb = nb > 1 ? nb - 1 : 1;
-    b->block_first = malloc((size_t)nb * sizeof(int));
-    b->block_last = malloc((size_t)nb * sizeof(int));
-    if (!b->block_first || !b->block_last) {
-        kire_blocks_free(b);
-        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory segmenting");
-    }
-    int prev = 0;
-    b->n_blocks = 0;
-    for (int i = 1; i < n; i++)
-        if (b->cp_boundary[i]) {
-            b->block_first[b->n_blocks] = prev;
-            b->block_last[b->n_blocks] = i;
-            b->n_blocks++;
-            prev = i;
-        }
-    if (b->n_blocks == 0) { /* a single-frame trajectory */
-        b->block_first[0] = b->block_last[0] = 0;
-        b->n_blocks = 1;
-    }
-    return KIRE_OK;
+    kire_status st = kire_blocks_index(b, err);
+    if (st) kire_blocks_free(b);
+    return st;
 }
 
 void kire_limb_trajectory(const kire_motion *m, const float *wp, const kire_limb *l, int is_hand, float *traj)

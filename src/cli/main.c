@@ -483,35 +483,6 @@ static int ends_with(const char *s, const char *suf)
     return a >= b && !strcasecmp(s + a - b, suf);
 }
 
-/* An emphasised VMD as keyframes at its control points, with a line saying what it cost. */
-static kire_status vmd_keyframes_cli(const kire_mmd_model *model, const kire_emphasis_report *rep, kire_vmd *v, int quiet,
-                                     kire_error *err)
-{
-    int cap = 1;
-    for (int l = 0; l < KIRE_LIMB_COUNT; l++) cap += rep->limb[l].blocks.n_cp * 8;
-    int *frames = malloc((size_t)cap * sizeof(int)), *bones = malloc((size_t)cap * sizeof(int));
-    if (!frames || !bones) {
-        free(frames);
-        free(bones);
-        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
-    }
-    int n = kire_mmd_control_frames(model, rep, frames, bones, cap);
-    kire_vmd keys;
-    double worst = 0;
-    kire_status st = kire_vmd_reduce(model, v, frames, bones, n, NULL, &keys, err);
-    if (!st) st = kire_vmd_compare(model, v, &keys, 0.08, &worst, err);
-    if (!st && !quiet)
-        fprintf(stderr, "kire: keyframes at the motion blocks' control points: %d keys instead of %d, wrists and feet within %.2f cm\n",
-                keys.n_bone_keys, v->n_bone_keys, worst * 100);
-    if (!st) {
-        kire_vmd_free(v);
-        *v = keys;
-    }
-    free(frames);
-    free(bones);
-    return st;
-}
-
 /* kire emphasize IN.bvh -o OUT.bvh and kire blocks INPUT: options after the command. */
 static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
 {
@@ -594,7 +565,11 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
         st = pmx ? kire_mmd_model_read(pmx, &model, &err) : kire_mmd_model_standard(&model, &err);
         if (st) return fail(&err);
         if (!(st = kire_vmd_read(in, &vin, &err))) st = kire_mmd_emphasize(&model, &vin, &e, &vout, &rep, &em, &err);
-        if (!st && keys_blocks) st = vmd_keyframes_cli(&model, &rep, &vout, quiet, &err);
+        int every = 0;
+        double moved = 0;
+        if (!st && keys_blocks && !(st = kire_mmd_keyframes(&model, &rep, 0.08, &vout, &every, &moved, &err)) && !quiet)
+            fprintf(stderr, "kire: keyframes at the motion blocks' control points: %d keys instead of %d, wrists and feet within %.2f cm\n",
+                    vout.n_bone_keys, every, moved * 100);
         if (!st && out && ends_with(out, ".vmd")) st = kire_vmd_write(out, &vout, force, &err);
         else if (!st && out) {
             kire_bvh_write_opts wo = {unit, force};

@@ -195,36 +195,6 @@ static kire_status load_model(const kire_convert_opts *o, int format, kire_mmd_m
     return st;
 }
 
-/* Every-frame VMD keys as keyframes at the motion blocks' control points. */
-static kire_status vmd_keyframes(const kire_mmd_model *model, const kire_emphasis_report *rep, kire_vmd *v,
-                                 kire_convert_summary *s, kire_error *err)
-{
-    kire_mmd_model std_model;
-    kire_status st = KIRE_OK;
-    if (!model && (st = kire_mmd_model_standard(&std_model, err))) return st;
-    const kire_mmd_model *mm = model ? model : &std_model;
-    int cap = 0;
-    for (int l = 0; l < KIRE_LIMB_COUNT; l++) cap += rep->limb[l].blocks.n_cp * 8;
-    int *frames = malloc(((size_t)cap + 1) * sizeof(int)), *bones = malloc(((size_t)cap + 1) * sizeof(int));
-    kire_vmd keys;
-    memset(&keys, 0, sizeof keys);
-    if (!frames || !bones) st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
-    else {
-        int n = kire_mmd_control_frames(mm, rep, frames, bones, cap);
-        s->vmd_every_frame_keys = v->n_bone_keys;
-        st = kire_vmd_reduce(mm, v, frames, bones, n, NULL, &keys, err);
-        if (!st) st = kire_vmd_compare(mm, v, &keys, s->mmd.scale, &s->vmd_key_error_m, err);
-        if (!st) {
-            kire_vmd_free(v);
-            *v = keys;
-        } else kire_vmd_free(&keys);
-    }
-    free(frames);
-    free(bones);
-    if (!model) kire_mmd_model_free(&std_model);
-    return st;
-}
-
 /* The motion into the open output, as BVH or as VMD keys on the model (keyframes at
  * the control points of rep when the options ask for them). */
 static kire_status write_output(FILE *f, const kire_motion *m, const kire_convert_opts *o, int format,
@@ -236,7 +206,8 @@ static kire_status write_output(FILE *f, const kire_motion *m, const kire_conver
     kire_vmd v;
     kire_status st = kire_mmd_from_motion(m, model, &o->mmd, &v, &s->mmd, err);
     if (st) return st;
-    if (o->vmd_keys == KIRE_VMD_KEYS_BLOCKS && rep) st = vmd_keyframes(model, rep, &v, s, err);
+    if (o->vmd_keys == KIRE_VMD_KEYS_BLOCKS && rep)
+        st = kire_mmd_keyframes(model, rep, s->mmd.scale, &v, &s->vmd_every_frame_keys, &s->vmd_key_error_m, err);
     s->vmd_keys = v.n_bone_keys;
     if (!st) st = kire_vmd_write_stream(f, &v, err);
     kire_vmd_free(&v);

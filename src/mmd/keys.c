@@ -339,3 +339,34 @@ int kire_mmd_control_frames(const kire_mmd_model *model, const kire_emphasis_rep
     }
     return n;
 }
+
+kire_status kire_mmd_keyframes(const kire_mmd_model *model, const kire_emphasis_report *rep, double scale, kire_vmd *v,
+                               int *every, double *max_m, kire_error *err)
+{
+    kire_mmd_model std_model;
+    kire_status st = KIRE_OK;
+    if (!model && (st = kire_mmd_model_standard(&std_model, err))) return st;
+    const kire_mmd_model *mm = model ? model : &std_model;
+    int cap = 1; /* a limb keys at most its chain, two twists and two IK bones at each control point */
+    for (int l = 0; l < KIRE_LIMB_COUNT; l++) cap += rep->limb[l].blocks.n_cp * 8;
+    int *frames = malloc((size_t)cap * sizeof(int)), *bones = malloc((size_t)cap * sizeof(int));
+    kire_vmd keys;
+    memset(&keys, 0, sizeof keys);
+    if (!frames || !bones) st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    else {
+        int n = kire_mmd_control_frames(mm, rep, frames, bones, cap);
+        if (every) *every = v->n_bone_keys;
+        st = kire_vmd_reduce(mm, v, frames, bones, n, NULL, &keys, err);
+        double worst = 0;
+        if (!st) st = kire_vmd_compare(mm, v, &keys, scale, &worst, err);
+        if (!st && max_m) *max_m = worst;
+        if (!st) {
+            kire_vmd_free(v);
+            *v = keys;
+        } else kire_vmd_free(&keys);
+    }
+    free(frames);
+    free(bones);
+    if (!model) kire_mmd_model_free(&std_model);
+    return st;
+}

@@ -11,6 +11,8 @@
 # each model size, both from landmarks detected on every frame (--static),
 # and with emphasis. Prints a Markdown table and writes bench-truth.json.
 # usage: bench/bench_truth.sh [BUILD] [OUT.json]
+# KIRE_BENCH_METHODS=REGEX keeps only the methods whose label matches (and
+# skips the real clips), e.g. 'emphasis|solve \(full\)' for a change to emphasis.
 set -euo pipefail
 BUILD="${1:-build}"
 OUT="${2:-bench-truth.json}"
@@ -88,6 +90,7 @@ fi
 # raw baseline, the landmarks of `kire landmarks`: MediaPipe's own smoothing).
 method() { # name label kind(bvh|landmarks) options...
   local name=$1 label=$2 kind=$3; shift 3
+  [[ -z "${KIRE_BENCH_METHODS:-}" || "$label" =~ $KIRE_BENCH_METHODS ]] || return 0
   rm -f "$T/m.bvh" "$T/m.json"
   if [[ $kind == landmarks ]]; then run=("$KIRE" landmarks "$clip" -o "$T/m.json"); else run=("$KIRE" convert "$clip" -o "$T/m.bvh"); fi
   if ! "${run[@]}" --force -q "$@" 2>"$T/err"; then
@@ -112,7 +115,7 @@ echo
 echo "| real clip | frames | reprojection px: per-frame / whole-clip | jitter mm/f³: raw landmarks / per-frame / whole-clip | bone std mm: raw / Kire |"
 echo "|---|---|---|---|---|"
 for v in ../shared/data/videos/*.mp4 ../shared/data/videos/*.avi; do
-  [[ -f "$v" ]] || continue
+  [[ -f "$v" && -z "${KIRE_BENCH_METHODS:-}" ]] || continue
   "$KIRE" landmarks "$v" -o "$T/r.json" --force -q || continue
   msg=$("$KIRE" convert "$v" -o "$T/r.bvh" --force 2>&1 | grep reprojection) || continue
   msgp=$("$KIRE" convert "$v" -o "$T/p.bvh" --per-frame --force 2>&1 | grep reprojection) || continue

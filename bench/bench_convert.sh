@@ -27,3 +27,26 @@ for c in "${clips[@]}"; do
   awk -v name="$(basename "$c")" -v n="$n" -v tl="$tl" -v tc="$tc" -v ml="$ml" -v mc="$mc" 'BEGIN {
     printf "| %s | %d | %.1f | %.1f | %.2f | %.0f | %.0f |\n", name, n, n/tl, n/tc, tl/tc, ml/1024, mc/1024 }'
 done
+
+# Threads: the default (at most the CPUs this process may run on, the pool
+# or the caller's thread alone, whichever has been faster) against one
+# thread, on an idle machine and next to one busy process per CPU but one.
+echo
+echo "| machine | landmarks s, default threads | landmarks s, --threads 1 | default / 1 |"
+echo "|---|---|---|---|"
+busy_pids=()
+for state in idle busy; do
+  if [[ $state == busy ]]; then
+    for ((c = 1; c < $(nproc); c++)); do (while :; do :; done) & busy_pids+=($!); done
+    sleep 0.5
+  fi
+  td=0; t1=0
+  for r in 1 2 3; do # alternated, best of three
+    a=$(run "$KIRE" landmarks "$T/demo.mp4" -o "$T/l.json" --force -q | cut -d' ' -f1)
+    b=$(run "$KIRE" landmarks "$T/demo.mp4" -o "$T/l.json" --force -q --threads 1 | cut -d' ' -f1)
+    td=$(awk -v a="$a" -v t="$td" 'BEGIN { print (t == 0 || a < t) ? a : t }')
+    t1=$(awk -v b="$b" -v t="$t1" 'BEGIN { print (t == 0 || b < t) ? b : t }')
+  done
+  awk -v s="$state" -v a="$td" -v b="$t1" 'BEGIN { printf "| %s | %.2f | %.2f | %.2f |\n", s, a, b, a/b }'
+done
+kill "${busy_pids[@]}" 2>/dev/null || true

@@ -25,6 +25,7 @@ kire_test(test_emphasis)
 kire_test(test_mmd)
 kire_test(test_fuzz_regress)
 add_test(NAME robust COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/robust_test.sh $<TARGET_FILE:kire_cli>)
+add_test(NAME reliability COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reliability_test.sh $<TARGET_FILE:kire_cli>)
 
 # The core tests under valgrind's memcheck: no invalid access, no leak.
 find_program(VALGRIND valgrind)

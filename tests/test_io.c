@@ -4,6 +4,9 @@
  */
 #include "test_util.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "kire/io.h"
 #include "kire/json.h"
 #include "kire/landmarks.h"
@@ -87,6 +90,141 @@ static void test_atomic_file(void **state)
     assert_int_equal(kire_output_check(test_tmpdir(), 1, &err), KIRE_ERR_IO);
 }
 
+/* Writes text to a new atomic file at dir/name and commits it. */
+static kire_status write_one(const char *name, const char *text, int overwrite, char *tmp_out, kire_error *err)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", test_tmpdir(), name);
+    kire_atomic_file af;
+    kire_status st = kire_atomic_open(&af, path, overwrite, err);
+    if (st) return st;
+    fputs(text, af.f);
+    if (tmp_out) snprintf(tmp_out, 4096, "%s", af.tmp);
+    return kire_atomic_commit(&af, err);
+}
+
+static int exists_in_tmp(const char *name)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", test_tmpdir(), name);
+    return file_exists(path);
+}
+
+/* The final step refuses atomically: a path created after the check is not replaced. */
+static void test_atomic_no_replace(void **state)
+{
+    (void)state;
+    char path[512];
+    snprintf(path, sizeof path, "%s/late.txt", test_tmpdir());
+    kire_atomic_file af;
+    kire_error err;
+    assert_int_equal(kire_atomic_open(&af, path, 0, &err), KIRE_OK);
+    fputs("mine", af.f);
+    FILE *f = fopen(path, "w"); /* another run got there first */
+    fputs("theirs", f);
+    fclose(f);
+    char tmp[4096];
+    snprintf(tmp, sizeof tmp, "%s", af.tmp);
+    assert_int_equal(kire_atomic_commit(&af, &err), KIRE_ERR_EXISTS);
+    assert_false(file_exists(tmp));
+    char buf[16] = {0};
+    f = fopen(path, "r");
+    assert_non_null(fgets(buf, sizeof buf, f));
+    fclose(f);
+    assert_string_equal(buf, "theirs");
+    /* A symbolic link or a FIFO is never replaced, even with overwrite. */
+    char link_path[512], fifo_path[512];
+    snprintf(link_path, sizeof link_path, "%s/link.txt", test_tmpdir());
+    snprintf(fifo_path, sizeof fifo_path, "%s/fifo.txt", test_tmpdir());
+    assert_int_equal(symlink("late.txt", link_path), 0);
+    assert_int_equal(mkfifo(fifo_path, 0644), 0);
+    assert_int_equal(kire_output_check(link_path, 1, &err), KIRE_ERR_IO);
+    assert_non_null(strstr(err.msg, "symbolic link"));
+    assert_int_equal(kire_atomic_open(&af, fifo_path, 1, &err), KIRE_ERR_IO);
+    unlink(link_path);
+    unlink(fifo_path);
+    unlink(path);
+}
+
+/* A batch places all its outputs or none. */
+static void test_atomic_batch(void **state)
+{
+    (void)state;
+    kire_error err;
+    char tmp_a[4096];
+    kire_output_batch_begin();
+    assert_int_equal(write_one("a.txt", "a", 0, tmp_a, &err), KIRE_OK);
+    assert_int_equal(write_one("b.txt", "b", 0, NULL, &err), KIRE_OK);
+    assert_false(exists_in_tmp("a.txt")); /* held until the batch commits */
+    assert_true(file_exists(tmp_a));
+    assert_int_equal(kire_output_batch_commit(&err), KIRE_OK);
+    assert_true(exists_in_tmp("a.txt") && exists_in_tmp("b.txt"));
+    /* The second output cannot be placed (its path appeared meanwhile): the first is taken back. */
+    kire_output_batch_begin();
+    assert_int_equal(write_one("c.txt", "c", 0, NULL, &err), KIRE_OK);
+    char path_d[512];
+    snprintf(path_d, sizeof path_d, "%s/d.txt", test_tmpdir());
+    assert_int_equal(write_one("d.txt", "d", 0, NULL, &err), KIRE_OK);
+    FILE *f = fopen(path_d, "w");
+    fclose(f);
+    assert_int_equal(kire_output_batch_commit(&err), KIRE_ERR_EXISTS);
+    assert_false(exists_in_tmp("c.txt"));
+    /* Aborted: nothing placed, no temporary left. */
+    kire_output_batch_begin();
+    assert_int_equal(write_one("e.txt", "e", 0, tmp_a, &err), KIRE_OK);
+    kire_output_batch_abort();
+    assert_false(exists_in_tmp("e.txt"));
+    assert_false(file_exists(tmp_a));
+    /* Nested: an inner failure spoils the outer batch. */
+    kire_output_batch_begin();
+    assert_int_equal(write_one("f.txt", "f", 0, NULL, &err), KIRE_OK);
+    kire_output_batch_begin();
+    kire_output_batch_abort();
+    assert_int_equal(kire_output_batch_commit(&err), KIRE_ERR_IO);
+    assert_false(exists_in_tmp("f.txt"));
+    /* The signal handler's discard removes open temporaries. */
+    char path_g[512];
+    snprintf(path_g, sizeof path_g, "%s/g.txt", test_tmpdir());
+    kire_atomic_file af;
+    assert_int_equal(kire_atomic_open(&af, path_g, 0, &err), KIRE_OK);
+    snprintf(tmp_a, sizeof tmp_a, "%s", af.tmp);
+    kire_atomic_discard_all();
+    assert_false(file_exists(tmp_a));
+    kire_atomic_abort(&af);
+    static const char *const names[] = {"a.txt", "b.txt", "d.txt"};
+    for (int i = 0; i < 3; i++) {
+        char p[512];
+        snprintf(p, sizeof p, "%s/%s", test_tmpdir(), names[i]);
+        unlink(p);
+    }
+}
+
+/* Inputs: a pipe, a device, a folder, an empty file are refused without reading. */
+static void test_file_read_refusals(void **state)
+{
+    (void)state;
+    char *data;
+    size_t n;
+    kire_error err;
+    assert_int_equal(kire_file_read("/dev/zero", 1 << 20, "BVH", &data, &n, &err), KIRE_ERR_IO);
+    assert_non_null(strstr(err.msg, "not a file"));
+    assert_int_equal(kire_file_read(test_tmpdir(), 1 << 20, "BVH", &data, &n, &err), KIRE_ERR_IO);
+    char path[512];
+    snprintf(path, sizeof path, "%s/empty.bvh", test_tmpdir());
+    fclose(fopen(path, "w"));
+    assert_int_equal(kire_file_read(path, 1 << 20, "BVH", &data, &n, &err), KIRE_ERR_FORMAT);
+    assert_non_null(strstr(err.msg, "empty"));
+    FILE *f = fopen(path, "w");
+    fputs("0123456789", f);
+    fclose(f);
+    assert_int_equal(kire_file_read(path, 4, "BVH", &data, &n, &err), KIRE_ERR_UNSUPPORTED);
+    assert_int_equal(kire_file_read(path, 1 << 20, "BVH", &data, &n, &err), KIRE_OK);
+    assert_int_equal(n, 10);
+    assert_string_equal(data, "0123456789");
+    free(data);
+    unlink(path);
+}
+
 static void test_landmarks_round_trip(void **state)
 {
     (void)state;
@@ -124,6 +262,9 @@ int main(void)
         cmocka_unit_test(test_json_valid),
         cmocka_unit_test(test_json_malformed),
         cmocka_unit_test(test_atomic_file),
+        cmocka_unit_test(test_atomic_no_replace),
+        cmocka_unit_test(test_atomic_batch),
+        cmocka_unit_test(test_file_read_refusals),
         cmocka_unit_test(test_landmarks_round_trip),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);

@@ -156,7 +156,9 @@ typedef enum kire_nn_backend {
 
 typedef struct kire_nn_opts {
     kire_nn_backend backend;
-    int threads;           /* 0 = number of CPU cores */
+    int threads;           /* at most this many threads; 0 (or more than the CPUs this process may
+                              run on) = those CPUs. Each run goes on the pool or on the caller's
+                              thread alone, whichever has been faster lately (a busy machine). */
 } kire_nn_opts;
 
 typedef struct kire_nn_session kire_nn_session;
@@ -170,6 +172,8 @@ const float *kire_nn_output(const kire_nn_session *s, int i);
 kire_status kire_nn_run(kire_nn_session *s, kire_error *err);
 kire_nn_backend kire_nn_session_backend(const kire_nn_session *s);
 const char *kire_nn_backend_name(kire_nn_backend b);
+/* The CPUs this process may run on (its affinity mask), at least 1. */
+int kire_cpus_available(void);
 
 /* IEEE half to float. */
 float kire_nn_half_to_float(uint16_t h);

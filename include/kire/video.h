@@ -51,6 +51,9 @@ typedef struct kire_video_writer kire_video_writer;
  * kire_video_writer_close succeeds. */
 kire_status kire_video_writer_open(const char *path, int width, int height, double fps, int overwrite,
                                    kire_video_writer **out, kire_error *err);
+/* KIRE_OK if path names a container the writer makes (.mp4, .m4v, .mov,
+ * .mkv, .avi), else KIRE_ERR_ARG saying so: for a check before any work. */
+kire_status kire_video_writer_check(const char *path, kire_error *err);
 kire_status kire_video_writer_frame(kire_video_writer *w, const kire_image *rgb, kire_error *err);
 /* Flushes, finishes the file and moves it into place; frees w. */
 kire_status kire_video_writer_close(kire_video_writer *w, kire_error *err);

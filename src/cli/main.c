@@ -23,12 +23,23 @@
 
 #define KIRE_VERSION "0.1.0"
 
-static volatile sig_atomic_t g_stop = 0;
+#include "kire/io.h"
 
+/* Set once a command's outputs are in place: a signal after that only stops. */
+static volatile sig_atomic_t g_outputs_placed = 0;
+
+/* SIGINT / SIGTERM: at any stage, remove every temporary output and stop
+ * (exit 130, README "Exit codes"). Only async-signal-safe calls. */
 static void on_signal(int sig)
 {
     (void)sig;
-    g_stop = 1;
+    kire_atomic_discard_all();
+    static const char msg[] = "\nkire: interrupted; nothing was written\n";
+    if (!g_outputs_placed) {
+        ssize_t r = write(2, msg, sizeof msg - 1);
+        (void)r;
+    }
+    _exit(130);
 }
 
 static void install_signals(void)
@@ -49,7 +60,6 @@ typedef struct progress_state {
 static int progress_cb(void *user, const kire_progress *p)
 {
     progress_state *ps = user;
-    if (g_stop) return 1;
     if (!ps->show || (p->elapsed - ps->last_draw < 0.1 && p->frame != p->total)) return 0;
     ps->last_draw = p->elapsed;
     double fps = p->elapsed > 0 ? p->frame / p->elapsed : 0;
@@ -73,10 +83,52 @@ static int ends_with(const char *s, const char *suf);
 static int same_file(const char *a, const char *b);
 static int outputs_collide(const char *input, const char *const *outs, int n);
 
+/* The message on one line, as the terminal should show it: control bytes
+ * (and bytes that are not UTF-8) quoted from a bad file become '?'. */
 static int fail(const kire_error *e)
 {
-    fprintf(stderr, "kire: %s\n", e->msg);
+    char line[sizeof e->msg];
+    size_t n = 0;
+    const unsigned char *p = (const unsigned char *)e->msg;
+    while (*p && n + 1 < sizeof line) {
+        int len = *p < 0x80 ? 1 : (*p & 0xE0) == 0xC0 ? 2 : (*p & 0xF0) == 0xE0 ? 3 : (*p & 0xF8) == 0xF0 ? 4 : 0;
+        int ok = len > 0 && !(len == 1 && (*p < 0x20 || *p == 0x7F));
+        for (int k = 1; ok && k < len; k++) ok = (p[k] & 0xC0) == 0x80;
+        if (!ok || n + (size_t)len + 1 > sizeof line) {
+            line[n++] = '?';
+            p++;
+            continue;
+        }
+        memcpy(line + n, p, (size_t)len);
+        n += (size_t)len;
+        p += len;
+    }
+    line[n] = '\0';
+    fprintf(stderr, "kire: %s\n", line);
     return kire_status_exit_code(e->code);
+}
+
+/* -1 if path ends in one of exts (space-separated, e.g. ".bvh .vmd"), else a usage error. */
+static int want_ext(const char *opt, const char *path, const char *exts)
+{
+    if (!path) return -1;
+    size_t n = strlen(path);
+    const char *e = exts;
+    while (*e) {
+        size_t k = strcspn(e, " ");
+        if (n > k && !strncasecmp(path + n - k, e, k)) return -1;
+        e += k;
+        while (*e == ' ') e++;
+    }
+    char list[64];
+    size_t m = 0;
+    for (e = exts; *e && m + 5 < sizeof list; e++) {
+        if (*e != ' ') list[m++] = *e;
+        else m += (size_t)snprintf(list + m, sizeof list - m, " or ");
+    }
+    list[m] = '\0';
+    fprintf(stderr, "kire: %s %s: Kire writes this output as %s; give it a name ending in %s\n", opt, path, list, list);
+    return kire_status_exit_code(KIRE_ERR_ARG);
 }
 
 static int usage_error(const char *fmt, const char *arg)
@@ -102,16 +154,17 @@ static void print_help(void)
            "                  [--camera-angle DEG] [--motion IN.bvh [--motion-start S]]\n"
            "                                               render Kire's built-in demo clip\n\n"
            "options:\n"
-           "  -o, --output PATH     output file (written atomically)\n"
+           "  -o, --output PATH     output file (written atomically; all of a command's outputs or none)\n"
+           "  --force               overwrite an existing output file (regular files only)\n"
+           "video options (landmarks, convert, blocks):\n"
            "  --model lite|full|heavy  pose model (default full)\n"
            "  --start S, --end S    process only this part of the clip (seconds)\n"
-           "  --force               overwrite an existing output file\n"
            "  --models DIR          folder with the BlazePose models (default: set-up's folder, or $KIRE_MODEL_DIR)\n"
-           "  --threads N           CPU threads for inference (default: all cores)\n"
+           "  --threads N           at most N CPU threads for inference (default: the CPUs Kire may use)\n"
            "  --backend auto|xnnpack|reference  inference kernels (default auto)\n"
            "  --timestep MS         feed the smoothing filters a fixed step (MediaPipe test harness: 33.333)\n"
            "  --static              detect on every frame, no tracking or smoothing\n"
-           "convert only:\n"
+           "convert options:\n"
            "  --overlay OUT.mp4     also write the video with the fitted skeleton drawn on it\n"
            "  --landmarks OUT.json  also write the landmarks (as kire landmarks)\n"
            "  --fov DEG             camera field of view across the longer image side (default 60)\n"
@@ -146,6 +199,34 @@ static void print_help(void)
            "  -q, --quiet           no progress bar or summary\n"
            "  -h, --help, --version\n",
            KIRE_VERSION);
+}
+
+/* kire COMMAND --help: the command's usage line, then the options it takes. */
+static void print_command_help(const char *cmd)
+{
+    static const struct {
+        const char *cmd, *usage, *takes;
+    } u[] = {
+        {"convert", "kire convert INPUT -o OUT.bvh|OUT.vmd [options]",
+         "-o, --force, -q, video options, convert options, MikuMikuDance options, emphasis options"},
+        {"emphasize", "kire emphasize IN.bvh|IN.vmd -o OUT.bvh|OUT.vmd [--pmx MODEL] [--stats OUT.json] [--plot OUT.png]",
+         "-o, --force, -q, emphasis options, --units, --pmx, --keys"},
+        {"blocks", "kire blocks INPUT [--pmx MODEL] [--plot OUT.png] [--stats OUT.json]",
+         "--force, -q, video options (for a video INPUT), emphasis options, --pmx"},
+        {"resample", "kire resample IN.bvh -o OUT.bvh --fps N", "-o, --fps, --force"},
+        {"landmarks", "kire landmarks INPUT -o OUT.json [options]", "-o, --force, -q, video options"},
+        {"score", "kire score --truth T.json (--bvh B.bvh | --landmarks L.json)", "(prints one JSON object)"},
+        {"render-demo",
+         "kire render-demo -o OUT.mp4 [--truth T.json] [--truth-bvh T.bvh] [--seconds S] [--size WxH] [--camera-angle DEG] "
+         "[--motion IN.bvh [--motion-start S]]",
+         "-o, --force"},
+    };
+    for (size_t i = 0; i < sizeof u / sizeof u[0]; i++)
+        if (!strcmp(cmd, u[i].cmd)) {
+            printf("usage: %s\ntakes: %s (each explained by kire --help)\n", u[i].usage, u[i].takes);
+            return;
+        }
+    print_help();
 }
 
 typedef struct cli_opts {
@@ -244,6 +325,46 @@ static int parse_emphasis(int argc, char **argv, int *i, kire_emphasis_opts *e, 
     return 0;
 }
 
+/* Options of the video stages, the same for every command that reads a
+ * video (landmarks, convert, blocks). Returns as parse_emphasis. */
+static int parse_track(int argc, char **argv, int *i, kire_track_opts *t)
+{
+    const char *a = argv[*i], *val = *i + 1 < argc ? argv[*i + 1] : NULL;
+    static const char *const with_value[] = {"--model", "--start", "--end", "--timestep", "--models", "--threads", "--backend", NULL};
+    if (!strcmp(a, "--static")) {
+        t->pose.static_image_mode = 1;
+        return 1;
+    }
+    int known = 0;
+    for (int k = 0; with_value[k]; k++) known |= !strcmp(a, with_value[k]);
+    if (!known) return 0;
+    if (!val) return 100 + usage_error("option %s needs a value", a);
+    (*i)++;
+    double d;
+    if (!strcmp(a, "--model")) {
+        if (!strcmp(val, "lite")) t->pose.model = KIRE_POSE_LITE;
+        else if (!strcmp(val, "full")) t->pose.model = KIRE_POSE_FULL;
+        else if (!strcmp(val, "heavy")) t->pose.model = KIRE_POSE_HEAVY;
+        else return 100 + usage_error("--model must be lite, full or heavy, not '%s'", val);
+    } else if (!strcmp(a, "--start") || !strcmp(a, "--end") || !strcmp(a, "--timestep")) {
+        if (!parse_double(val, &d) || d < 0 || d > 1e6) return 100 + usage_error("bad time value '%s' (seconds, 0 or more)", val);
+        if (!strcmp(a, "--start")) t->start = d;
+        else if (!strcmp(a, "--end")) t->end = d;
+        else t->fixed_timestep = d / 1000.0;
+    } else if (!strcmp(a, "--models")) {
+        t->pose.model_dir = val;
+    } else if (!strcmp(a, "--threads")) {
+        if (!parse_double(val, &d) || d < 1 || d > 256 || d != floor(d)) return 100 + usage_error("--threads needs a whole number 1..256, not '%s'", val);
+        t->pose.threads = (int)d;
+    } else {
+        if (!strcmp(val, "auto")) t->pose.backend = KIRE_NN_AUTO;
+        else if (!strcmp(val, "xnnpack")) t->pose.backend = KIRE_NN_XNNPACK;
+        else if (!strcmp(val, "reference")) t->pose.backend = KIRE_NN_REFERENCE;
+        else return 100 + usage_error("--backend must be auto, xnnpack or reference, not '%s'", val);
+    }
+    return 1;
+}
+
 /* Returns -1 on success, else an exit code. */
 static int parse_common(int argc, char **argv, cli_opts *o)
 {
@@ -261,38 +382,12 @@ static int parse_common(int argc, char **argv, cli_opts *o)
         i++;                                                         \
     } while (0)
         int er = is_convert ? parse_emphasis(argc, argv, &i, &o->conv.emphasis, &o->conv.emphasize) : 0;
+        if (!er) er = parse_track(argc, argv, &i, &o->track);
         if (er >= 100) return er - 100;
         if (er == 1) continue;
         if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
             NEED_VAL;
             o->output = val;
-        } else if (!strcmp(a, "--model")) {
-            NEED_VAL;
-            if (!strcmp(val, "lite")) o->track.pose.model = KIRE_POSE_LITE;
-            else if (!strcmp(val, "full")) o->track.pose.model = KIRE_POSE_FULL;
-            else if (!strcmp(val, "heavy")) o->track.pose.model = KIRE_POSE_HEAVY;
-            else return usage_error("--model must be lite, full or heavy, not '%s'", val);
-        } else if (!strcmp(a, "--start") || !strcmp(a, "--end") || !strcmp(a, "--timestep")) {
-            NEED_VAL;
-            double d;
-            if (!parse_double(val, &d) || d < 0) return usage_error("bad time value '%s'", val);
-            if (!strcmp(a, "--start")) o->track.start = d;
-            else if (!strcmp(a, "--end")) o->track.end = d;
-            else o->track.fixed_timestep = d / 1000.0;
-        } else if (!strcmp(a, "--models")) {
-            NEED_VAL;
-            o->track.pose.model_dir = val;
-        } else if (!strcmp(a, "--threads")) {
-            NEED_VAL;
-            double d;
-            if (!parse_double(val, &d) || d < 1 || d > 256) return usage_error("--threads needs 1..256, not '%s'", val);
-            o->track.pose.threads = (int)d;
-        } else if (!strcmp(a, "--backend")) {
-            NEED_VAL;
-            if (!strcmp(val, "auto")) o->track.pose.backend = KIRE_NN_AUTO;
-            else if (!strcmp(val, "xnnpack")) o->track.pose.backend = KIRE_NN_XNNPACK;
-            else if (!strcmp(val, "reference")) o->track.pose.backend = KIRE_NN_REFERENCE;
-            else return usage_error("--backend must be auto, xnnpack or reference, not '%s'", val);
         } else if (is_convert && !strcmp(a, "--overlay")) {
             NEED_VAL;
             o->conv.overlay_out = val;
@@ -357,9 +452,6 @@ static int parse_common(int argc, char **argv, cli_opts *o)
                 return usage_error("--smooth needs LO:HI cutoffs in Hz (0 < LO <= HI <= 30), not '%s'", val);
             o->conv.fit.smooth_min_hz = lo;
             o->conv.fit.smooth_max_hz = hi;
-        } else if (!strcmp(a, "--static")) {
-            o->track.pose.static_image_mode = 1;
-
         } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
             o->force = 1;
         } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
@@ -405,6 +497,8 @@ static int cmd_landmarks(int argc, char **argv)
     kire_error err;
     kire_error_clear(&err);
     /* Refuse early: a bad output path should not cost a whole video's work. */
+    const char *outs[1] = {o.output};
+    if ((rc = outputs_collide(o.input, outs, 1)) >= 0 || (rc = want_ext("-o", o.output, ".json")) >= 0) return rc;
     if (kire_output_check(o.output, o.force, &err)) return fail(&err);
     landmarks_job job = {.output = o.output, .input = o.input, .model = kire_pose_model_name(o.track.pose.model),
                          .force = o.force};
@@ -413,7 +507,6 @@ static int cmd_landmarks(int argc, char **argv)
     o.track.progress_user = &ps;
     o.track.on_frame = write_frame;
     o.track.frame_user = &job;
-    install_signals();
     kire_track_summary sum;
     kire_status st = kire_track_video(o.input, &o.track, NULL, &sum, &err);
     if (ps.show) fputc('\n', stderr);
@@ -438,10 +531,10 @@ static int cmd_convert(int argc, char **argv)
     o.conv.track.progress = progress_cb;
     o.conv.track.progress_user = &ps;
     o.conv.overwrite = o.force;
-    install_signals();
     kire_convert_summary sum;
     const char *outs[3] = {o.output, o.conv.landmarks_out, o.conv.overlay_out};
-    if ((rc = outputs_collide(o.input, outs, 3)) >= 0) return rc;
+    if ((rc = outputs_collide(o.input, outs, 3)) >= 0 || (rc = want_ext("--landmarks", o.conv.landmarks_out, ".json")) >= 0)
+        return rc;
     int from_bvh = ends_with(o.input, ".bvh");
     if (ends_with(o.input, ".vmd"))
         return usage_error("a VMD is not a video: to change it use kire emphasize %s -o OUT.vmd|OUT.bvh --pmx MODEL", o.input);
@@ -498,6 +591,16 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
         int er = parse_emphasis(argc, argv, &i, &e, &on);
+        if (!er) {
+            kire_track_opts probe = track;
+            int at = i;
+            er = parse_track(argc, argv, &i, is_blocks ? &track : &probe);
+            if (er == 1 && !is_blocks) {
+                fprintf(stderr, "kire: %s is for a video's pose tracking; emphasize reads BVH and VMD motion "
+                                "(for a video: kire convert or kire blocks)\n", argv[at]);
+                return kire_status_exit_code(KIRE_ERR_ARG);
+            }
+        }
         if (er >= 100) return er - 100;
         if (er == 1) continue;
         if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && !is_blocks) {
@@ -519,12 +622,6 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
             if (!strcmp(val, "cm")) unit = 0.01;
             else if (!strcmp(val, "m")) unit = 1;
             else return usage_error("--units must be cm or m, not '%s'", val);
-        } else if (!strcmp(a, "--model") && val) {
-            i++;
-            if (!strcmp(val, "lite")) track.pose.model = KIRE_POSE_LITE;
-            else if (!strcmp(val, "full")) track.pose.model = KIRE_POSE_FULL;
-            else if (!strcmp(val, "heavy")) track.pose.model = KIRE_POSE_HEAVY;
-            else return usage_error("--model must be lite, full or heavy, not '%s'", val);
         } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
             force = 1;
         } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
@@ -548,8 +645,10 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
         return fail(&err);
     const char *outs[3] = {out, stats, plot};
     int rc_c = outputs_collide(in, outs, 3);
+    if (rc_c < 0) rc_c = want_ext("-o", out, ".bvh .vmd");
+    if (rc_c < 0) rc_c = want_ext("--stats", stats, ".json");
+    if (rc_c < 0) rc_c = want_ext("--plot", plot, ".png");
     if (rc_c >= 0) return rc_c;
-    install_signals();
     kire_motion m;
     kire_fit_info fi;
     memset(&fi, 0, sizeof fi);
@@ -651,12 +750,14 @@ measure:;
                 fprintf(stderr, "kire: %s: not found (name it with --limbs)\n", kire_limb_names[l]);
                 continue;
             }
+            char peak[64] = "none (no movement)";
+            if (lm->n_movements > 0 && isfinite(lm->movement_peak_in) && isfinite(lm->movement_peak_out))
+                snprintf(peak, sizeof peak, "%.2f -> %.2f (%d)", lm->movement_peak_in, lm->movement_peak_out, lm->n_movements);
             fprintf(stderr,
-                    "kire: %-10s %3d blocks (%d moving, %d eased to the ceiling), per movement time to peak %.2f -> %.2f "
-                    "(%d), path within %.2f mm (95 %%, max %.2f), fastest %.1f -> %.1f m/s\n",
-                    kire_limb_names[l], lm->n_blocks, lm->n_motion_blocks, rep.limb[l].n_limited, lm->movement_peak_in,
-                    lm->movement_peak_out, lm->n_movements, lm->p95_path_dev_mm, lm->max_path_dev_mm, lm->peak_speed_in,
-                    lm->peak_speed_out);
+                    "kire: %-10s %3d blocks (%d moving, %d eased to the ceiling), per movement time to peak %s, "
+                    "path within %.2f mm (95 %%, max %.2f), fastest %.1f -> %.1f m/s\n",
+                    kire_limb_names[l], lm->n_blocks, lm->n_motion_blocks, rep.limb[l].n_limited, peak, lm->p95_path_dev_mm,
+                    lm->max_path_dev_mm, lm->peak_speed_in, lm->peak_speed_out);
         }
         if (out) fprintf(stderr, "kire: %d frames -> %s\n", em.n_frames, out);
     }
@@ -672,6 +773,7 @@ static int cmd_score(int argc, char **argv)
     const char *truth = NULL, *bvh = NULL, *lm = NULL;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
+        if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) continue; /* the figures go to stdout regardless */
         if (i + 1 >= argc) return usage_error("option %s needs a value", a);
         if (!strcmp(a, "--truth")) truth = argv[++i];
         else if (!strcmp(a, "--bvh")) bvh = argv[++i];
@@ -745,11 +847,18 @@ static int cmd_render_demo(int argc, char **argv)
             o.height = h;
         } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
             o.overwrite = 1;
+        } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
+            /* it prints nothing but errors anyway */
         } else {
             return usage_error("render-demo: unexpected argument '%s'", a);
         }
     }
     if (!out) return usage_error("%s needs an output: -o OUT.mp4", argv[1]);
+    const char *outs[3] = {out, o.truth_json, o.truth_bvh};
+    int rc = outputs_collide(o.motion_bvh, outs, 3);
+    if (rc < 0) rc = want_ext("--truth", o.truth_json, ".json");
+    if (rc < 0) rc = want_ext("--truth-bvh", o.truth_bvh, ".bvh");
+    if (rc >= 0) return rc;
     if (o.motion_bvh && !seconds_given) o.seconds = 0; /* the whole motion */
     kire_error err;
     if (kire_render_demo_clip(out, &o, &err)) return fail(&err);
@@ -793,6 +902,8 @@ static int cmd_resample(int argc, char **argv)
                 return usage_error("--fps needs a frame rate from 1 to 1000, not '%s'", val);
         } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
             force = 1;
+        } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
+            /* it prints nothing but errors anyway */
         } else if (a[0] == '-' && a[1]) {
             return usage_error("unknown option %s", a);
         } else if (!in) {
@@ -804,7 +915,9 @@ static int cmd_resample(int argc, char **argv)
     if (!in) return usage_error("%s needs an input BVH file", argv[1]);
     if (!out) return usage_error("%s needs an output: -o OUT.bvh", argv[1]);
     if (fps <= 0) return usage_error("%s needs the new frame rate: --fps N (for example --fps 30)", argv[1]);
-    if (same_file(in, out)) return usage_error("the output %s is the input: write the resampled motion to a new file", out);
+    if (same_file(in, out) || !strcmp(in, out)) return usage_error("the output %s is the input: write the resampled motion to a new file", out);
+    int rc = want_ext("-o", out, ".bvh");
+    if (rc >= 0) return rc;
     kire_error err;
     kire_error_clear(&err);
     if (kire_output_check(out, force, &err)) return fail(&err);
@@ -819,21 +932,8 @@ static int cmd_resample(int argc, char **argv)
     return st ? fail(&err) : 0;
 }
 
-int main(int argc, char **argv)
+static int run_command(int argc, char **argv)
 {
-    if (argc < 2 || !strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
-        print_help();
-        return argc < 2 ? 2 : 0;
-    }
-    for (int i = 2; i < argc; i++)
-        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) { /* kire COMMAND --help */
-            print_help();
-            return 0;
-        }
-    if (!strcmp(argv[1], "--version")) {
-        printf("kire %s\n", KIRE_VERSION);
-        return 0;
-    }
     if (!strcmp(argv[1], "landmarks")) return cmd_landmarks(argc, argv);
     if (!strcmp(argv[1], "convert")) return cmd_convert(argc, argv);
     if (!strcmp(argv[1], "render-demo")) return cmd_render_demo(argc, argv);
@@ -842,4 +942,30 @@ int main(int argc, char **argv)
     if (!strcmp(argv[1], "blocks")) return cmd_emphasize_or_blocks(argc, argv, 1);
     if (!strcmp(argv[1], "resample")) return cmd_resample(argc, argv);
     return usage_error("unknown command '%s'", argv[1]);
+}
+
+int main(int argc, char **argv)
+{
+    install_signals();
+    if (argc < 2 || !strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
+        print_help();
+        return argc < 2 ? 2 : 0;
+    }
+    for (int i = 2; i < argc; i++)
+        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) { /* kire COMMAND --help */
+            print_command_help(argv[1]);
+            return 0;
+        }
+    if (!strcmp(argv[1], "--version")) {
+        printf("kire %s\n", KIRE_VERSION);
+        return 0;
+    }
+    /* Every output of a command is placed together at its end, or none is. */
+    kire_output_batch_begin();
+    int rc = run_command(argc, argv);
+    kire_error err;
+    if (rc == 0 && kire_output_batch_commit(&err)) return fail(&err);
+    if (rc != 0) kire_output_batch_abort();
+    g_outputs_placed = 1;
+    return rc;
 }

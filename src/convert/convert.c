@@ -178,11 +178,25 @@ kire_status kire_motion_from_video(const char *input, const kire_track_opts *tra
     return st;
 }
 
-static int out_format(const kire_convert_opts *o, const char *out)
+static int has_ext(const char *path, const char *ext)
 {
-    if (o->format) return o->format;
-    size_t n = strlen(out);
-    return n >= 4 && !strcasecmp(out + n - 4, ".vmd") ? KIRE_FORMAT_VMD : KIRE_FORMAT_BVH;
+    size_t n = strlen(path), e = strlen(ext);
+    return n > e && !strcasecmp(path + n - e, ext);
+}
+
+/* The output's format: from its extension (.bvh or .vmd), or the one
+ * o->format names, which a .bvh or .vmd name must then agree with. Any
+ * other name without o->format is refused before any work. */
+static kire_status out_format(const kire_convert_opts *o, const char *out, int *format, kire_error *err)
+{
+    int by_name = has_ext(out, ".vmd") ? KIRE_FORMAT_VMD : has_ext(out, ".bvh") ? KIRE_FORMAT_BVH : 0;
+    *format = o->format ? o->format : by_name;
+    if (!*format)
+        return kire_error_set(err, KIRE_ERR_ARG, "output %s: Kire writes .bvh and .vmd files; name it OUT.bvh or OUT.vmd", out);
+    if (by_name && by_name != *format)
+        return kire_error_set(err, KIRE_ERR_ARG, "output %s is named as %s but the format asked for is %s: make them agree", out,
+                              by_name == KIRE_FORMAT_VMD ? "VMD" : "BVH", *format == KIRE_FORMAT_VMD ? "VMD" : "BVH");
+    return KIRE_OK;
 }
 
 /* The target model, read before any long work (NULL path: the built-in one). */
@@ -241,7 +255,7 @@ kire_status kire_convert_bvh(const char *input, const char *out, const kire_conv
     kire_convert_summary s;
     memset(&s, 0, sizeof s);
     double t0 = kire_clock_seconds();
-    int format = out_format(&o, out), have_model = 0;
+    int format = 0, have_model = 0;
     kire_mmd_model model;
     kire_motion m, k;
     memset(&m, 0, sizeof m);
@@ -249,6 +263,7 @@ kire_status kire_convert_bvh(const char *input, const char *out, const kire_conv
     kire_atomic_file af;
     memset(&af, 0, sizeof af);
     kire_status st = kire_output_check(out, o.overwrite, err);
+    if (!st) st = out_format(&o, out, &format, err);
     if (!st) st = load_model(&o, format, &model, &have_model, err);
     if (!st) st = kire_bvh_read(input, NULL, &m, err);
     if (st) goto done;
@@ -293,8 +308,11 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     /* Refuse bad outputs (and a bad model) before spending time on the video. */
     if ((st = kire_output_check(bvh_out, o.overwrite, err))) return st;
     if (o.landmarks_out && (st = kire_output_check(o.landmarks_out, o.overwrite, err))) return st;
-    if (o.overlay_out && (st = kire_output_check(o.overlay_out, o.overwrite, err))) return st;
-    int format = out_format(&o, bvh_out), have_model = 0;
+    if (o.overlay_out && ((st = kire_output_check(o.overlay_out, o.overwrite, err)) ||
+                          (st = kire_video_writer_check(o.overlay_out, err))))
+        return st;
+    int format = 0, have_model = 0;
+    if ((st = out_format(&o, bvh_out, &format, err))) return st;
     kire_mmd_model model;
     if ((st = load_model(&o, format, &model, &have_model, err))) return st;
 
@@ -305,6 +323,7 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     kire_atomic_file bvh;
     memset(&bvh, 0, sizeof bvh);
     kire_video_writer *overlay = NULL;
+    int batch = 0;
     frame_sink sink = {.path = o.landmarks_out, .input = input, .model = kire_pose_model_name(o.track.pose.model),
                        .overwrite = o.overwrite, .chained = o.track.on_frame, .chained_user = o.track.frame_user};
     kire_track_opts to = o.track;
@@ -331,7 +350,9 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
         st = write_output(bvh.f, &m, &o, format, have_model ? &model : NULL, have_rep ? &rep : NULL, &s, err);
     if (have_rep) kire_emphasis_report_free(&rep);
     if (st) goto fail;
-    /* Everything succeeded: commit the outputs. */
+    /* Everything succeeded: commit the outputs, all of them or none. */
+    kire_output_batch_begin();
+    batch = 1;
     if ((st = kire_atomic_commit(&bvh, err))) goto fail;
     if (sink.opened && (st = kire_landmarks_writer_commit(&sink.writer, err))) {
         sink.opened = 0;
@@ -343,6 +364,8 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
         overlay = NULL;
         if (st) goto fail;
     }
+    batch = 0;
+    if ((st = kire_output_batch_commit(err))) goto fail;
     s.out_frames = m.n_frames;
     s.fps = 1.0 / m.frame_time;
     s.seconds = kire_clock_seconds() - t_start;
@@ -355,6 +378,7 @@ fail:
     kire_atomic_abort(&bvh);
     if (sink.opened) kire_landmarks_writer_abort(&sink.writer);
     kire_video_writer_abort(overlay);
+    if (batch) kire_output_batch_abort();
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
     if (have_model) kire_mmd_model_free(&model);

@@ -447,9 +447,11 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
     } else {
         per_frame_samples(lm, fr, n, &sk, &cam, &o, &S, buf);
     }
-    /* Uniform output frames: the video's timeline from 0 (or the person's stretch, with trim). */
+    /* Uniform output frames: the video's timeline from its first decoded frame (time 0, or --start),
+     * or the person's stretch, with trim. */
     double fps = o.fps > 0 ? o.fps : (lm->fps > 0 ? lm->fps : 30);
-    double t0 = o.trim ? S.t[0] : 0, t1 = o.trim ? S.t[S.n - 1] : fmax(lm->time[lm->n_frames - 1], S.t[S.n - 1]);
+    double t_first = lm->time[0] < 0.5 / fps ? 0 : lm->time[0];
+    double t0 = o.trim ? S.t[0] : t_first, t1 = o.trim ? S.t[S.n - 1] : fmax(lm->time[lm->n_frames - 1], S.t[S.n - 1]);
     if (t0 > S.t[0]) t0 = S.t[0];
     int nout = (int)floor((t1 - t0) * fps + 1e-6) + 1;
     if ((st = kire_motion_alloc(out, &sk, nout, 1.0 / fps, err))) goto done;

@@ -25,7 +25,11 @@ typedef struct lexer {
     const char *tok;
     size_t tlen;
     int tline;
+    int out_of_range; /* the last number read was finite but beyond BVH_MAX_VALUE */
 } lexer;
+
+/* Larger numbers are no motion (100 km in centimetres): refused, so no inf reaches the motion. */
+#define BVH_MAX_VALUE 1e7
 
 static int next(lexer *lx)
 {
@@ -56,6 +60,9 @@ static kire_status lerr(lexer *lx, const char *what)
         size_t n = lx->tlen < 30 ? lx->tlen : 30;
         snprintf(found, sizeof found, "'%.*s'", (int)n, lx->tok);
     }
+    if (lx->out_of_range)
+        return kire_error_set(lx->err, KIRE_ERR_FORMAT, "%s:%d: %s, found %s: a number beyond ±1e7 is no motion (damaged file?)",
+                              lx->name, lx->tline, what, found);
     return kire_error_set(lx->err, KIRE_ERR_FORMAT, "%s:%d: %s, found %s (is this a BVH file?)", lx->name,
                           lx->tline, what, found);
 }
@@ -75,7 +82,9 @@ static int tok_num(lexer *lx, double *v)
     char *e;
     errno = 0;
     *v = strtod(buf, &e);
-    return *e == '\0' && e != buf && isfinite(*v);
+    if (*e != '\0' || e == buf) return 0;
+    lx->out_of_range = !(fabs(*v) <= BVH_MAX_VALUE); /* inf and nan too */
+    return !lx->out_of_range;
 }
 
 typedef struct bvh_file {
@@ -110,6 +119,9 @@ static kire_status parse_joint(lexer *lx, bvh_file *b, int parent, int depth)
         return lerr(lx, "expected a joint name");
     }
     size_t n = (size_t)(e - q) < KIRE_NAME_MAX - 1 ? (size_t)(e - q) : KIRE_NAME_MAX - 1;
+    /* A long name is cut before a whole UTF-8 character, never inside one. */
+    if (n < (size_t)(e - q))
+        while (n > 0 && ((unsigned char)q[n] & 0xC0) == 0x80) n--;
     memcpy(s->name[j], q, n);
     s->name[j][n] = '\0';
     lx->p = e;
@@ -206,7 +218,11 @@ kire_status kire_bvh_parse(const char *text, size_t len, const char *name, const
                            kire_motion *out, kire_error *err)
 {
     memset(out, 0, sizeof *out);
-    lexer lx = {text, text + len, text, 1, name, err, NULL, 0, 1};
+    if (len >= 3 && !memcmp(text, "\xEF\xBB\xBF", 3)) { /* a UTF-8 byte-order mark, as some editors write */
+        text += 3;
+        len -= 3;
+    }
+    lexer lx = {text, text + len, text, 1, name, err, NULL, 0, 1, 0};
     bvh_file b;
     memset(&b, 0, sizeof b);
     kire_status st = kire_skeleton_alloc(&b.skel, BVH_MAX_JOINTS, err);
@@ -240,8 +256,8 @@ kire_status kire_bvh_parse(const char *text, size_t len, const char *name, const
         goto done;
     }
     if ((st = expect_num(&lx, &ft, "expected the frame time in seconds"))) goto done;
-    if (!(ft > 0 && ft < 10)) {
-        st = lerr(&lx, "frame time must be a positive number of seconds");
+    if (!(ft >= 1e-4 && ft <= 10)) {
+        st = lerr(&lx, "frame time must be 0.0001 to 10 seconds (10,000 to 0.1 frames per second)");
         goto done;
     }
     b.n_frames = (int)nf;
@@ -345,31 +361,11 @@ done:
 kire_status kire_bvh_read(const char *path, const kire_bvh_read_opts *opts, kire_motion *out, kire_error *err)
 {
     memset(out, 0, sizeof *out);
-    FILE *f = fopen(path, "rb");
-    if (!f) return kire_error_set(err, KIRE_ERR_IO, "cannot open %s: %s", path, strerror(errno));
-    size_t cap = 1 << 20, n = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        n += fread(buf + n, 1, cap - n, f);
-        if (n < cap) break;
-        if (cap > ((size_t)1 << 31)) {
-            free(buf);
-            fclose(f);
-            return kire_error_set(err, KIRE_ERR_UNSUPPORTED, "%s is larger than 2 GiB", path);
-        }
-        cap *= 2;
-        char *nb = realloc(buf, cap);
-        if (!nb) free(buf);
-        buf = nb;
-    }
-    int rerr = ferror(f);
-    fclose(f);
-    if (!buf) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory reading %s", path);
-    if (rerr) {
-        free(buf);
-        return kire_error_set(err, KIRE_ERR_IO, "cannot read %s", path);
-    }
-    kire_status st = kire_bvh_parse(buf, n, path, opts, out, err);
+    char *buf;
+    size_t n;
+    kire_status st = kire_file_read(path, (size_t)1 << 31, "BVH", &buf, &n, err);
+    if (st) return st;
+    st = kire_bvh_parse(buf, n, path, opts, out, err);
     free(buf);
     return st;
 }

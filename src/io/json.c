@@ -1,4 +1,5 @@
 /* json.c — strict recursive-descent JSON parser with a depth limit. */
+#include "kire/io.h"
 #include "kire/json.h"
 
 #include <errno.h>
@@ -303,26 +304,11 @@ kire_status kire_json_parse(const char *text, size_t len, kire_json **out, kire_
 kire_status kire_json_load(const char *path, kire_json **out, kire_error *err)
 {
     *out = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f) return kire_error_set(err, KIRE_ERR_IO, "cannot open %s: %s", path, strerror(errno));
-    size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        size_t r = fread(buf + n, 1, cap - n, f);
-        n += r;
-        if (n < cap) break;
-        cap *= 2;
-        char *nb = realloc(buf, cap);
-        if (!nb) {
-            free(buf);
-            buf = NULL;
-        } else {
-            buf = nb;
-        }
-    }
-    fclose(f);
-    if (!buf) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory reading %s", path);
-    kire_status st = kire_json_parse(buf, n, out, err);
+    char *buf;
+    size_t n;
+    kire_status st = kire_file_read(path, (size_t)1 << 31, "JSON", &buf, &n, err);
+    if (st) return st;
+    st = kire_json_parse(buf, n, out, err);
     free(buf);
     if (st) kire_error_prefix(err, "%s", path);
     return st;

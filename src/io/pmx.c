@@ -4,6 +4,7 @@
  * count, index and length is checked against the file: a truncated or
  * corrupt model gives KIRE_ERR_FORMAT, never a read past the end.
  */
+#include "kire/io.h"
 #include "kire/mmd.h"
 
 #include <stdio.h>
@@ -390,27 +391,11 @@ kire_status kire_mmd_model_parse(const unsigned char *data, size_t n, const char
 kire_status kire_mmd_model_read(const char *path, kire_mmd_model *m, kire_error *err)
 {
     memset(m, 0, sizeof *m);
-    FILE *f = fopen(path, "rb");
-    if (!f) return kire_error_set(err, KIRE_ERR_IO, "cannot open %s: check the path", path);
-    if (fseek(f, 0, SEEK_END) != 0) {
-        fclose(f);
-        return kire_error_set(err, KIRE_ERR_IO, "cannot read %s", path);
-    }
-    long len = ftell(f);
-    rewind(f);
-    if (len < 0 || len > (1L << 30)) {
-        fclose(f);
-        return kire_error_set(err, KIRE_ERR_FORMAT, "%s is not an MMD model (size)", path);
-    }
-    unsigned char *buf = malloc((size_t)len + 1);
-    if (!buf) {
-        fclose(f);
-        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory reading %s", path);
-    }
-    size_t got = fread(buf, 1, (size_t)len, f);
-    fclose(f);
-    kire_status st = got == (size_t)len ? kire_mmd_model_parse(buf, got, path, m, err)
-                                        : kire_error_set(err, KIRE_ERR_IO, "cannot read %s", path);
+    char *buf;
+    size_t n;
+    kire_status st = kire_file_read(path, (size_t)1 << 30, "PMX or PMD model", &buf, &n, err);
+    if (st) return st;
+    st = kire_mmd_model_parse((const unsigned char *)buf, n, path, m, err);
     free(buf);
     return st;
 }

@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <unistd.h>
 
 #include <libavcodec/avcodec.h>
@@ -43,16 +44,27 @@ static void writer_free(kire_video_writer *w)
     free(w);
 }
 
+kire_status kire_video_writer_check(const char *path, kire_error *err)
+{
+    static const char *const ext[] = {".mp4", ".m4v", ".mov", ".mkv", ".avi"};
+    size_t n = strlen(path);
+    for (size_t i = 0; i < sizeof ext / sizeof ext[0]; i++)
+        if (n > strlen(ext[i]) && !strcasecmp(path + n - strlen(ext[i]), ext[i])) return KIRE_OK;
+    return kire_error_set(err, KIRE_ERR_ARG, "%s: Kire writes video as .mp4, .mov, .mkv or .avi; give the file one of those names", path);
+}
+
 kire_status kire_video_writer_open(const char *path, int width, int height, double fps, int overwrite,
                                    kire_video_writer **out, kire_error *err)
 {
     *out = NULL;
     if (width < 2 || height < 2 || width > 16384 || height > 16384 || !(fps > 0 && fps < 1000))
         return kire_error_set(err, KIRE_ERR_ARG, "cannot encode %dx%d video at %g fps", width, height, fps);
+    kire_status st = kire_video_writer_check(path, err);
+    if (st) return st;
     av_log_set_level(AV_LOG_QUIET);
     kire_video_writer *w = calloc(1, sizeof *w);
     if (!w) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
-    kire_status st = kire_atomic_open(&w->af, path, overwrite, err);
+    st = kire_atomic_open(&w->af, path, overwrite, err);
     if (st) {
         free(w);
         return st;
@@ -167,10 +179,8 @@ kire_status kire_video_writer_close(kire_video_writer *w, kire_error *err)
     if (avcodec_send_frame(w->enc, NULL) < 0 || drain(w) < 0 || av_write_trailer(w->fmt) < 0)
         st = kire_error_set(err, KIRE_ERR_IO, "cannot finish %s (disk full?)", w->af.path);
     if (w->fmt->pb) avio_closep(&w->fmt->pb);
-    if (!st && rename(w->af.tmp, w->af.path) != 0)
-        st = kire_error_set(err, KIRE_ERR_IO, "cannot create %s: %s", w->af.path, strerror(errno));
-    if (st) unlink(w->af.tmp);
-    w->af.tmp[0] = '\0';
+    if (st) kire_atomic_abort(&w->af);
+    else st = kire_atomic_commit(&w->af, err); /* FFmpeg closed the temporary: this moves it into place */
     writer_free(w);
     return st;
 }

@@ -183,37 +183,11 @@ kire_status kire_vmd_parse(const unsigned char *data, size_t n, const char *name
 kire_status kire_vmd_read(const char *path, kire_vmd *v, kire_error *err)
 {
     memset(v, 0, sizeof *v);
-    FILE *f = fopen(path, "rb");
-    if (!f) return kire_error_set(err, KIRE_ERR_IO, "cannot open %s: check the path", path);
-    unsigned char *buf = NULL;
-    size_t len = 0, cap = 0;
-    for (;;) {
-        if (len == cap) {
-            if (cap > ((size_t)1 << 31)) {
-                free(buf);
-                fclose(f);
-                return kire_error_set(err, KIRE_ERR_FORMAT, "%s is over 2 GiB: not a VMD motion", path);
-            }
-            cap = cap ? cap * 2 : 65536;
-            unsigned char *nb = realloc(buf, cap);
-            if (!nb) {
-                free(buf);
-                fclose(f);
-                return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory reading %s", path);
-            }
-            buf = nb;
-        }
-        size_t got = fread(buf + len, 1, cap - len, f);
-        len += got;
-        if (got == 0) break;
-    }
-    int bad = ferror(f);
-    fclose(f);
-    if (bad) {
-        free(buf);
-        return kire_error_set(err, KIRE_ERR_IO, "cannot read %s", path);
-    }
-    kire_status st = kire_vmd_parse(buf, len, path, v, err);
+    char *buf;
+    size_t n;
+    kire_status st = kire_file_read(path, (size_t)1 << 31, "VMD", &buf, &n, err);
+    if (st) return st;
+    st = kire_vmd_parse((const unsigned char *)buf, n, path, v, err);
     free(buf);
     return st;
 }

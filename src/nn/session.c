@@ -2,8 +2,10 @@
  * session.c — runs a model: owns one float buffer per computed tensor and
  * dispatches to XNNPACK (fast path) and/or the reference kernels.
  */
+#define _GNU_SOURCE /* sched_getaffinity */
 #include "nn_internal.h"
 
+#include <sched.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -16,6 +18,14 @@ struct kire_nn_session {
     nn_xnn *xnn;
     kire_nn_backend backend;
 };
+
+int kire_cpus_available(void)
+{
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n > 0 ? (int)n : 1;
+}
 
 const char *kire_nn_backend_name(kire_nn_backend b)
 {
@@ -58,10 +68,9 @@ kire_status kire_nn_session_create(const kire_nn_model *m, const kire_nn_opts *o
     *out = NULL;
     kire_nn_opts o = {KIRE_NN_AUTO, 0};
     if (opts) o = *opts;
-    if (o.threads <= 0) {
-        long n = sysconf(_SC_NPROCESSORS_ONLN);
-        o.threads = n > 0 ? (int)n : 1;
-    }
+    /* At most the CPUs this process may run on: more threads only wait for each other. */
+    int cpus = kire_cpus_available();
+    if (o.threads <= 0 || o.threads > cpus) o.threads = cpus;
     kire_nn_session *s = calloc(1, sizeof *s);
     if (!s) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     s->model = m;

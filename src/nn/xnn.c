@@ -10,17 +10,31 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #ifdef KIRE_HAVE_XNNPACK
 #include <pthreadpool.h>
 #include <xnnpack.h>
 
+/* With a thread pool the model has two runtimes over the same buffers: one
+ * on the pool and one on the caller's thread alone. pthreadpool's workers
+ * spin while they wait, so next to a busy process the pool can be many
+ * times slower than one thread. Each run is timed and the faster runtime
+ * is used (the pool only when clearly faster); the other is tried again now
+ * and then (after 16 runs, then twice as long each time it loses, up to
+ * 1024), so the choice follows the load. */
+enum { XNN_POOL = 0, XNN_ALONE = 1 };
+
 struct nn_xnn {
     xnn_subgraph_t subgraph;
-    xnn_runtime_t runtime;
+    xnn_runtime_t runtime[2]; /* [XNN_POOL] NULL without a pool */
     pthreadpool_t pool;
     int n_ext;
     struct xnn_external_value *ext;
+    double seconds[2];        /* running mean time of a run on each runtime */
+    int timed[2];             /* runs timed on each */
+    int use;                  /* the runtime in use */
+    int until_probe, probe_gap;
 };
 
 int nn_xnn_available(void) { return xnn_initialize(NULL) == xnn_status_success; }
@@ -62,7 +76,8 @@ static int op_maps(const kire_nn_op *op)
 void nn_xnn_free(nn_xnn *x)
 {
     if (!x) return;
-    if (x->runtime) xnn_delete_runtime(x->runtime);
+    for (int r = 0; r < 2; r++)
+        if (x->runtime[r]) xnn_delete_runtime(x->runtime[r]);
     if (x->subgraph) xnn_delete_subgraph(x->subgraph);
     if (x->pool) pthreadpool_destroy(x->pool);
     free(x->ext);
@@ -219,7 +234,11 @@ kire_status nn_xnn_create(const kire_nn_model *m, int threads, float **buf, unsi
     }
     k = -1;
     if (threads > 1) x->pool = pthreadpool_create((size_t)threads);
-    XCHECK(xnn_create_runtime_v2(x->subgraph, x->pool, 0, &x->runtime), "the runtime");
+    /* Workers sleep in the kernel between runs, not spin through the rest of the frame's work. */
+    if (x->pool) XCHECK(xnn_create_runtime_v2(x->subgraph, x->pool, XNN_FLAG_YIELD_WORKERS, &x->runtime[XNN_POOL]), "the runtime");
+    XCHECK(xnn_create_runtime_v2(x->subgraph, NULL, 0, &x->runtime[XNN_ALONE]), "the runtime");
+    x->use = x->pool ? XNN_POOL : XNN_ALONE;
+    x->probe_gap = 16;
     x->ext = calloc((size_t)n_ext + 1, sizeof *x->ext);
     if (!x->ext) {
         st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
@@ -239,7 +258,8 @@ kire_status nn_xnn_create(const kire_nn_model *m, int threads, float **buf, unsi
         x->ext[x->n_ext].data = buf[t];
         x->n_ext++;
     }
-    XCHECK(xnn_setup_runtime(x->runtime, (size_t)x->n_ext, x->ext), "the runtime buffers");
+    for (int r = 0; r < 2; r++)
+        if (x->runtime[r]) XCHECK(xnn_setup_runtime(x->runtime[r], (size_t)x->n_ext, x->ext), "the runtime buffers");
     free(where);
     free(vid);
     free(ext_out);
@@ -253,10 +273,50 @@ fail:
     return st;
 }
 
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Which runtime runs next: each one's first two runs are timed (the very
+ * first is a warm-up and only seeds the mean), then the faster is used and
+ * the other probed once every probe_gap runs. */
+static int pick_runtime(nn_xnn *x)
+{
+    if (!x->pool) return XNN_ALONE;
+    for (int r = 0; r < 2; r++)
+        if (x->timed[r] < 2) return r;
+    if (--x->until_probe <= 0) return 1 - x->use;
+    return x->use;
+}
+
+static void record_run(nn_xnn *x, int r, double sec)
+{
+    if (!x->pool) return;
+    x->seconds[r] = x->timed[r] < 2 ? sec : 0.7 * x->seconds[r] + 0.3 * sec;
+    x->timed[r]++;
+    if (x->timed[0] < 2 || x->timed[1] < 2) return;
+    /* The pool only when clearly faster: on a loaded machine its runs that are about as fast on
+     * average have a long tail (a worker descheduled mid-run costs a whole time slice). */
+    int best = x->seconds[XNN_POOL] < 0.8 * x->seconds[XNN_ALONE] ? XNN_POOL : XNN_ALONE;
+    if (r != x->use) { /* a probe */
+        if (best == r) x->probe_gap = 16; /* the load changed: switch */
+        else if (x->probe_gap < 1024) x->probe_gap *= 2;
+        x->until_probe = x->probe_gap;
+    }
+    if (best != x->use) x->until_probe = x->probe_gap;
+    x->use = best;
+}
+
 kire_status nn_xnn_run(nn_xnn *x, kire_error *err)
 {
-    if (xnn_invoke_runtime(x->runtime) != xnn_status_success)
+    int r = pick_runtime(x);
+    double t0 = x->pool ? now_seconds() : 0;
+    if (xnn_invoke_runtime(x->runtime[r]) != xnn_status_success)
         return kire_error_set(err, KIRE_ERR_BACKEND, "XNNPACK failed to run the model");
+    if (x->pool) record_run(x, r, now_seconds() - t0);
     return KIRE_OK;
 }
 
@@ -277,3 +337,4 @@ kire_status nn_xnn_run(nn_xnn *x, kire_error *err)
 }
 void nn_xnn_free(nn_xnn *x) { (void)x; }
 #endif
+

@@ -172,7 +172,7 @@ kire_status kire_render_demo_clip(const char *video_path, const kire_demo_clip_o
     if (opts) o = *opts;
     else kire_demo_clip_opts_default(&o);
     kire_status st;
-    if ((st = kire_output_check(video_path, o.overwrite, err))) return st;
+    if ((st = kire_output_check(video_path, o.overwrite, err)) || (st = kire_video_writer_check(video_path, err))) return st;
     if (o.truth_json && (st = kire_output_check(o.truth_json, o.overwrite, err))) return st;
     if (o.truth_bvh && (st = kire_output_check(o.truth_bvh, o.overwrite, err))) return st;
     kire_motion m;
@@ -186,6 +186,7 @@ kire_status kire_render_demo_clip(const char *video_path, const kire_demo_clip_o
     kire_raster r;
     memset(&r, 0, sizeof r);
     kire_video_writer *w = NULL;
+    int batch = 0;
     if (!wp || !wr || !ep) {
         st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
         goto done;
@@ -200,6 +201,8 @@ kire_status kire_render_demo_clip(const char *video_path, const kire_demo_clip_o
     if (o.motion_bvh) camera_for_path(o.width, o.height, o.camera_angle_deg, wp, J, m.n_frames, &cam);
     else kire_demo_camera(o.width, o.height, o.camera_angle_deg, &cam);
     if ((st = kire_raster_init(&r, &cam, err))) goto done;
+    kire_output_batch_begin(); /* the video and its truth files together or not at all */
+    batch = 1;
     if ((st = kire_video_writer_open(video_path, o.width, o.height, o.fps, o.overwrite, &w, err))) goto done;
     for (int k = 0; k < m.n_frames; k++) {
         if (o.motion_bvh) kire_render_room_sized(&r, fmin(-1.6, -(reach + 0.8)), 2.2 * reach + 4);
@@ -214,8 +217,13 @@ kire_status kire_render_demo_clip(const char *video_path, const kire_demo_clip_o
     }
     st = kire_video_writer_close(w, err);
     w = NULL;
+    if (!st) {
+        batch = 0;
+        st = kire_output_batch_commit(err);
+    }
 done:
     kire_video_writer_abort(w);
+    if (batch) kire_output_batch_abort();
     kire_raster_free(&r);
     free(wp);
     free(wr);

@@ -83,7 +83,12 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
         }
     }
     s.seconds = kire_clock_seconds() - t0;
-    if (s.frames == 0)
+    if (s.frames == 0 && o.start > 0 && info->duration > 0 && o.start >= info->duration)
+        st = kire_error_set(err, KIRE_ERR_ARG, "--start %g is past the end of %s (%.2f s long): give an earlier start", o.start,
+                            path, info->duration);
+    else if (s.frames == 0 && o.end > 0 && o.end <= o.start)
+        st = kire_error_set(err, KIRE_ERR_ARG, "--end %g is not after --start %g: give an end later than the start", o.end, o.start);
+    else if (s.frames == 0)
         st = kire_error_set(err, KIRE_ERR_FORMAT, "%s has no decodable frames%s (is it damaged?)", path,
                             o.start > 0 || o.end > 0 ? " in the chosen --start/--end range" : "");
 done:

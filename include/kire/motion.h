@@ -74,6 +74,19 @@ void kire_motion_fk(const kire_motion *m, float *world_pos, float *world_rot);
 /* World positions of End Sites [F][J][3] (zeros for joints without one). */
 void kire_motion_fk_ends(const kire_motion *m, const float *world_pos, const float *world_rot, float *end_pos);
 
+/* Two-bone IK at frame k of m for the chain root -> mid -> end (mid the
+ * child of root, end of mid): the end reaches target (world, metres; clamped
+ * to the chain's reach), the mid joint on the circle of solutions nearest
+ * hint (world). world_rot / world_pos [F][J] are m's forward kinematics for
+ * the joints above the chain (the root's parent rotation and the root's
+ * position are read from them). lr, lm, le are the chain's current local
+ * rotations; the end keeps end_world as its world rotation when given, else
+ * its local le. Writes the three local rotations of frame k; bone lengths
+ * are the skeleton's, unchanged. */
+void kire_motion_two_bone_ik(kire_motion *m, const float *world_rot, const float *world_pos, int root, int mid, int end, int k,
+                             const float *lr, const float *lm, const float *le, const float *end_world, const double target[3],
+                             const double hint[3]);
+
 /* ---- quaternions and Euler angles ---- */
 void kire_quat_identity(float q[4]);
 void kire_quat_mul(const float a[4], const float b[4], float out[4]);
@@ -84,6 +97,8 @@ void kire_quat_from_axis_angle(const float axis[3], float angle, float out[4]);
 void kire_quat_from_matrix(const double R[3][3], float out[4]);
 void kire_quat_to_matrix(const float q[4], double R[3][3]);
 void kire_quat_slerp(const float a[4], const float b[4], float t, float out[4]);
+/* The shortest rotation taking unit vector a to unit vector b. */
+void kire_quat_arc(const double a[3], const double b[3], float q[4]);
 /* Rotation of angles[n] about axes[n] (0=X,1=Y,2=Z) applied as
  * R = R_axes[0](a0) R_axes[1](a1) ... (BVH's channel order). */
 void kire_quat_from_euler(const int *axes, const double *angles, int n, float out[4]);

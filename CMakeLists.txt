@@ -30,7 +30,7 @@ find_path(XNNPACK_INCLUDE xnnpack.h)
 find_package(Threads REQUIRED)
 
 file(GLOB KIRE_SOURCES CONFIGURE_DEPENDS
-  src/core/*.c src/nn/*.c src/image/*.c src/pose/*.c src/io/*.c src/track/*.c src/motion/*.c src/fit/*.c src/convert/*.c src/render/*.c src/blocks/*.c src/emphasis/*.c src/mmd/*.c src/plot/*.c src/score/*.c)
+  src/core/*.c src/nn/*.c src/image/*.c src/pose/*.c src/io/*.c src/track/*.c src/motion/*.c src/fit/*.c src/convert/*.c src/render/*.c src/blocks/*.c src/emphasis/*.c src/mmd/*.c src/plot/*.c src/score/*.c src/body/*.c)
 add_library(kire STATIC ${KIRE_SOURCES})
 target_include_directories(kire PUBLIC include PRIVATE src)
 target_link_libraries(kire PUBLIC PkgConfig::FFMPEG PkgConfig::CAIRO Threads::Threads m)

@@ -37,7 +37,7 @@ int main(int argc, char **argv)
     }
     printf("# Kire emphasis benchmark\n\n%s: %d frames, %.1f s at %.0f fps, %d joints\n\n", path, in.n_frames,
            in.n_frames * in.frame_time, 1 / in.frame_time, in.skel.n_joints);
-    printf("| repeats | frames | seconds of motion | segment + emphasise ms (median of 7) | us per frame |\n|---|---|---|---|---|\n");
+    printf("| repeats | frames | seconds of motion | segment + emphasise ms (median of 7) | us per frame | of which penetration check + resolve ms |\n|---|---|---|---|---|---|\n");
     const int J = in.skel.n_joints;
     for (int rep = 1; rep <= 8; rep *= 2) {
         kire_motion m;
@@ -48,7 +48,7 @@ int main(int argc, char **argv)
         }
         kire_emphasis_opts o;
         kire_emphasis_opts_default(&o);
-        double t[7];
+        double t[7], tp[7];
         for (int k = 0; k < 7; k++) {
             kire_motion out;
             double t0 = kire_clock_seconds();
@@ -58,9 +58,24 @@ int main(int argc, char **argv)
             }
             t[k] = (kire_clock_seconds() - t0) * 1e3;
             kire_motion_free(&out);
+            /* The penetration pass alone, on the emphasised motion without it. */
+            kire_emphasis_opts np = o;
+            np.penetration = 0;
+            if (kire_emphasize(&m, &np, &out, NULL, &err)) return 1;
+            kire_collision_body body;
+            t0 = kire_clock_seconds();
+            if (kire_collision_body_make(&out, &m, &o.body, &body, &err) ||
+                kire_penetration_resolve(&out, &body, &o.pen, NULL, &err)) {
+                fprintf(stderr, "kire_bench_emphasis: %s\n", err.msg);
+                return 1;
+            }
+            tp[k] = (kire_clock_seconds() - t0) * 1e3;
+            kire_motion_free(&out);
         }
         qsort(t, 7, sizeof t[0], cmpd);
-        printf("| %d | %d | %.0f | %.2f | %.2f |\n", rep, m.n_frames, m.n_frames * m.frame_time, t[3], t[3] * 1e3 / m.n_frames);
+        qsort(tp, 7, sizeof tp[0], cmpd);
+        printf("| %d | %d | %.0f | %.2f | %.2f | %.2f |\n", rep, m.n_frames, m.n_frames * m.frame_time, t[3], t[3] * 1e3 / m.n_frames,
+               tp[3]);
         kire_motion_free(&m);
     }
     kire_motion_free(&in);

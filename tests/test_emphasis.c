@@ -104,6 +104,7 @@ static void test_shared_mocap_targets(void **state)
         assert_int_equal(kire_bvh_read(p, NULL, &in, &err), KIRE_OK);
         kire_emphasis_opts o;
         kire_emphasis_opts_default(&o);
+        o.penetration = 0; /* the emphasis alone keeps the path exactly (test_body tests the pass) */
         kire_emphasis_report rep;
         if (kire_emphasize(&in, &o, &out, &rep, &err)) fail_msg("%s: %s", mocap[i], err.msg);
         for (int l = 0; l < KIRE_LIMB_COUNT; l++) assert_true(rep.limb[l].found);
@@ -246,6 +247,7 @@ static void test_frame_rates_and_movements(void **state)
             assert_int_equal(kire_motion_resample(&src, rates[r], &m, &err), KIRE_OK);
             kire_emphasis_opts o;
             kire_emphasis_opts_default(&o);
+            o.penetration = 0; /* the emphasis alone keeps the path exactly (test_body tests the pass) */
             kire_emphasis_report rep;
             assert_int_equal(kire_emphasize(&m, &o, &out, &rep, &err), KIRE_OK);
             kire_emphasis_metrics met;

@@ -390,6 +390,7 @@ static void check_vmd_emphasis(const kire_mmd_model *model, const kire_vmd *v, c
 {
     kire_emphasis_opts o;
     kire_emphasis_opts_default(&o);
+    o.penetration = 0; /* the emphasis alone keeps the path exactly (test_body tests the pass) */
     kire_vmd out;
     kire_emphasis_report rep;
     kire_motion em;

@@ -51,6 +51,9 @@ typedef struct kire_convert_summary {
     int vmd_keys;                /* VMD: bone keys written */
     int vmd_every_frame_keys;    /* VMD keyframes: the keys every frame would have taken */
     double vmd_key_error_m;      /* VMD keyframes: farthest wrist or foot from the every-frame motion (m) */
+    int penetration;             /* the penetration pass ran: the figures below (kire_penetration_report) */
+    int pen_frames_before, pen_frames_after, pen_frames_changed;
+    double pen_max_before_m, pen_max_after_m;
 } kire_convert_summary;
 
 kire_status kire_convert(const char *input, const char *bvh_out, const kire_convert_opts *opts,

@@ -35,6 +35,7 @@
 #define KIRE_EMPHASIS_H
 
 #include "kire/blocks.h"
+#include "kire/body.h"
 #include "kire/image.h"
 
 #ifdef __cplusplus
@@ -59,6 +60,11 @@ typedef struct kire_emphasis_opts {
     double ceiling;           /* default 2 */
     double hand_max_mps;      /* default 12 m/s (a fast punch: 8-12 m/s) */
     double foot_max_mps;      /* default 16 m/s (a martial-arts kick: 12-16 m/s) */
+    /* Penetration prevention (kire/body.h), last: hands and forearms out of
+     * the body and the head, feet onto the input's floor. On by default. */
+    int penetration;          /* 1 (default) or 0 */
+    kire_collision_opts body;      /* the collision body (its limbs: the limbs above) */
+    kire_penetration_opts pen;
 } kire_emphasis_opts;
 
 void kire_emphasis_opts_default(kire_emphasis_opts *o);
@@ -82,6 +88,8 @@ typedef struct kire_limb_report {
 typedef struct kire_emphasis_report {
     kire_limb_report limb[KIRE_LIMB_COUNT];
     kire_motion base;         /* the input after holds (= input when hold is 0) */
+    int have_penetration;     /* the penetration pass ran */
+    kire_penetration_report penetration;
 } kire_emphasis_report;
 
 /* Emphasises in into out (a new motion). rep (may be NULL) receives the

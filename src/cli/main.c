@@ -195,6 +195,8 @@ static void print_help(void)
            "  --ceiling X           a re-timed block's peak speed at most X times the input's (default 2, 0 off)\n"
            "  --max-hand-speed V, --max-foot-speed V  and at most V m/s (default 12 and 16)\n"
            "  --limbs SPEC          joints of unusual skeletons: left_hand=A,B,C;right_foot=D,E,F\n"
+           "  --body slim|average|broad  the collision body's build (default average)\n"
+           "  --no-penetration      do not push hands and forearms out of the body, feet onto the floor\n"
            "  --stats OUT.json, --plot OUT.png  (emphasize, blocks) numbers and pictures\n"
            "  -q, --quiet           no progress bar or summary\n"
            "  -h, --help, --version\n",
@@ -312,8 +314,24 @@ static int parse_emphasis(int argc, char **argv, int *i, kire_emphasis_opts *e, 
         e->foot_max_mps = keep.foot_max_mps;
         e->limbs = keep.limbs;
         e->limb_mask = keep.limb_mask;
+        e->penetration = keep.penetration;
+        e->body = keep.body;
+        e->pen = keep.pen;
         (*i)++;
         *on = 1;
+        return 1;
+    }
+    if (!strcmp(a, "--no-penetration")) {
+        e->penetration = 0;
+        return 1;
+    }
+    if (!strcmp(a, "--body")) {
+        if (!val) return 100 + usage_error("option %s needs a value", a);
+        if (!strcmp(val, "average")) e->body.build = KIRE_BODY_AVERAGE;
+        else if (!strcmp(val, "slim")) e->body.build = KIRE_BODY_SLIM;
+        else if (!strcmp(val, "broad")) e->body.build = KIRE_BODY_BROAD;
+        else return 100 + usage_error("--body must be slim, average or broad, not '%s'", val);
+        (*i)++;
         return 1;
     }
     if (!strcmp(a, "--limbs")) {
@@ -564,6 +582,11 @@ static int cmd_convert(int argc, char **argv)
                             "%d missing frames bridged, body turned %.1f° upright%s\n",
                     sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames, sum.fit.lean_deg,
                     o.conv.fit.trim ? "" : ", poses held before and after the person");
+        if (sum.penetration)
+            fprintf(stderr, "kire: penetration: %d frames with a limb in the body or the floor (deepest %.1f cm) -> %d (%.1f cm), "
+                            "%d frames corrected\n",
+                    sum.pen_frames_before, sum.pen_max_before_m * 100, sum.pen_frames_after, sum.pen_max_after_m * 100,
+                    sum.pen_frames_changed);
         if (o.conv.overlay_out) fprintf(stderr, "kire: overlay -> %s\n", o.conv.overlay_out);
         if (o.conv.landmarks_out) fprintf(stderr, "kire: landmarks -> %s\n", o.conv.landmarks_out);
     }
@@ -574,6 +597,19 @@ static int ends_with(const char *s, const char *suf)
 {
     size_t a = strlen(s), b = strlen(suf);
     return a >= b && !strcasecmp(s + a - b, suf);
+}
+
+/* One line: what the penetration pass found and left. */
+static void print_penetration(const kire_emphasis_report *rep)
+{
+    if (!rep->have_penetration) return;
+    const kire_penetration_report *p = &rep->penetration;
+    int contacts = 0;
+    for (int i = 0; i < p->n_before; i++) contacts += p->before[i].contact;
+    fprintf(stderr, "kire: penetration: %d frames with a limb in the body or the floor (deepest %.1f cm) -> %d (%.1f cm), "
+                    "%d frames corrected, %d touches left alone\n",
+            p->frames_in_before, p->max_depth_before_m * 100, p->frames_in_after, p->max_depth_after_m * 100, p->frames_changed,
+            contacts);
 }
 
 /* kire emphasize IN.bvh -o OUT.bvh and kire blocks INPUT: options after the command. */
@@ -759,6 +795,7 @@ measure:;
                     kire_limb_names[l], lm->n_blocks, lm->n_motion_blocks, rep.limb[l].n_limited, peak, lm->p95_path_dev_mm,
                     lm->max_path_dev_mm, lm->peak_speed_in, lm->peak_speed_out);
         }
+        print_penetration(&rep);
         if (out) fprintf(stderr, "kire: %d frames -> %s\n", em.n_frames, out);
     }
     kire_emphasis_metrics_free(&met);

@@ -229,19 +229,32 @@ static kire_status write_output(FILE *f, const kire_motion *m, const kire_conver
 }
 
 /* Emphasis (or, for keyframes alone, segmentation at strength 0) with its report. */
+/* Emphasis (when asked), then penetration prevention (on by default, with
+ * or without emphasis: the estimate too can put a hand in the chest). */
 static kire_status emphasize_for_output(kire_motion *m, const kire_convert_opts *o, int format, kire_emphasis_report *rep,
-                                        int *have_rep, kire_error *err)
+                                        int *have_rep, kire_convert_summary *sum, kire_error *err)
 {
     *have_rep = 0;
     int keys = format == KIRE_FORMAT_VMD && o->vmd_keys == KIRE_VMD_KEYS_BLOCKS;
-    if (!o->emphasize && !keys) return KIRE_OK;
+    if (!o->emphasize && !keys && !o->emphasis.penetration) return KIRE_OK;
     kire_emphasis_opts e = o->emphasis;
     if (!o->emphasize) e.strength = 0, e.hold = 0, e.cartoon = 0, e.step = 1;
     kire_motion em;
-    kire_status st = kire_emphasize(m, &e, &em, keys ? rep : NULL, err);
+    kire_emphasis_report r;
+    kire_status st = kire_emphasize(m, &e, &em, &r, err);
     if (st) return st;
     kire_motion_free(m);
     *m = em;
+    if ((sum->penetration = r.have_penetration)) {
+        const kire_penetration_report *p = &r.penetration;
+        sum->pen_frames_before = p->frames_in_before;
+        sum->pen_frames_after = p->frames_in_after;
+        sum->pen_frames_changed = p->frames_changed;
+        sum->pen_max_before_m = p->max_depth_before_m;
+        sum->pen_max_after_m = p->max_depth_after_m;
+    }
+    if (keys) *rep = r;
+    else kire_emphasis_report_free(&r);
     *have_rep = keys;
     return KIRE_OK;
 }
@@ -278,7 +291,7 @@ kire_status kire_convert_bvh(const char *input, const char *out, const kire_conv
     }
     kire_emphasis_report rep;
     int have_rep = 0;
-    if ((st = emphasize_for_output(&m, &o, format, &rep, &have_rep, err))) goto done;
+    if ((st = emphasize_for_output(&m, &o, format, &rep, &have_rep, &s, err))) goto done;
     if (!(st = kire_atomic_open(&af, out, o.overwrite, err)) &&
         !(st = write_output(af.f, &m, &o, format, have_model ? &model : NULL, have_rep ? &rep : NULL, &s, err)))
         st = kire_atomic_commit(&af, err);
@@ -345,7 +358,7 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
         }
     kire_emphasis_report rep;
     int have_rep = 0;
-    if ((st = emphasize_for_output(&m, &o, format, &rep, &have_rep, err))) goto fail;
+    if ((st = emphasize_for_output(&m, &o, format, &rep, &have_rep, &s, err))) goto fail;
     if (!(st = kire_atomic_open(&bvh, bvh_out, o.overwrite, err)))
         st = write_output(bvh.f, &m, &o, format, have_model ? &model : NULL, have_rep ? &rep : NULL, &s, err);
     if (have_rep) kire_emphasis_report_free(&rep);

@@ -24,6 +24,9 @@ void kire_emphasis_opts_default(kire_emphasis_opts *o)
     o->ceiling = 2.0;
     o->hand_max_mps = 12.0;
     o->foot_max_mps = 16.0;
+    o->penetration = 1;
+    kire_collision_opts_default(&o->body);
+    kire_penetration_opts_default(&o->pen);
 }
 
 kire_status kire_emphasis_preset(const char *name, kire_emphasis_opts *o, kire_error *err)
@@ -63,6 +66,7 @@ void kire_emphasis_report_free(kire_emphasis_report *rep)
         free(rep->limb[l].warp);
     }
     kire_motion_free(&rep->base);
+    kire_penetration_report_free(&rep->penetration);
     memset(rep, 0, sizeof *rep);
 }
 
@@ -622,6 +626,15 @@ kire_status kire_emphasize(const kire_motion *in, const kire_emphasis_opts *opts
     free(speed);
     free(root);
     if (st) goto fail;
+    if (o.penetration) { /* the body from the output's skeleton, the floor from the input */
+        kire_collision_body body;
+        kire_collision_opts bo = o.body;
+        bo.limbs = o.limbs;
+        if ((st = kire_collision_body_make(out, &r.base, &bo, &body, err)) ||
+            (st = kire_penetration_resolve(out, &body, &o.pen, &r.penetration, err)))
+            goto fail;
+        r.have_penetration = 1;
+    }
     hold_steps(out, o.step);
     if (rep) *rep = r;
     else kire_emphasis_report_free(&r);

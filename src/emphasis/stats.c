@@ -23,6 +23,36 @@ static void jnum(FILE *f, double v)
     else fputs("null", f);
 }
 
+static void write_stretches(FILE *f, const kire_penetration *p, int n)
+{
+    for (int i = 0; i < n; i++)
+        fprintf(f, "%s\n   {\"limb_part\": \"%s\", \"body_part\": \"%s\", \"first_frame\": %d, \"last_frame\": %d, "
+                   "\"max_depth_mm\": %.1f, \"contact\": %s}",
+                i ? "," : "", kire_body_part_names[p[i].limb_part], kire_body_part_names[p[i].body_part], p[i].first, p[i].last,
+                p[i].max_depth_m * 1000, p[i].contact ? "true" : "false");
+}
+
+/* The penetration pass: counts, and every stretch found before (contacts flagged) and left after. */
+static void write_penetration(FILE *f, const kire_emphasis_report *rep)
+{
+    if (!rep->have_penetration) {
+        fputs(",\n\"penetration\": null", f);
+        return;
+    }
+    const kire_penetration_report *p = &rep->penetration;
+    fprintf(f, ",\n\"penetration\": {\"frames\": %d, \"frames_in_before\": %d, \"frames_in_after\": %d, ", p->frames,
+            p->frames_in_before, p->frames_in_after);
+    fputs("\"max_depth_before_mm\": ", f);
+    jnum(f, p->max_depth_before_m * 1000);
+    fputs(", \"max_depth_after_mm\": ", f);
+    jnum(f, p->max_depth_after_m * 1000);
+    fprintf(f, ", \"frames_changed\": %d,\n  \"before\": [", p->frames_changed);
+    write_stretches(f, p->before, p->n_before);
+    fputs("],\n  \"after\": [", f);
+    write_stretches(f, p->after, p->n_after);
+    fputs("]}", f);
+}
+
 kire_status kire_emphasis_write_stats(const char *path, int overwrite, const char *source, const kire_emphasis_opts *o,
                                       const kire_emphasis_report *rep, const kire_emphasis_metrics *m, kire_error *err)
 {
@@ -111,6 +141,8 @@ kire_status kire_emphasis_write_stats(const char *path, int overwrite, const cha
         }
         fputs("]}", f);
     }
-    fputs("\n}\n}\n", f);
+    fputs("\n}", f);
+    write_penetration(f, rep);
+    fputs("\n}\n", f);
     return kire_atomic_commit(&af, err);
 }

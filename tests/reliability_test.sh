@@ -143,6 +143,9 @@ write('zero.bvh', re.sub(r'OFFSET [-0-9.e ]+', 'OFFSET 0 0 0', head) + 'MOTION\n
 long = 'あ' * 40  # 120 bytes of UTF-8: cut to fewer than 64, on a character boundary
 write('long.bvh', head.replace('ROOT Hips', 'ROOT ' + long, 1) + 'MOTION\n' + motion)
 write('ctrl.bvh', 'HIERARCHY\nROOT \x1b[31mHips\n{\n\tOFFSET 0 0 0\n\x07\x1b]0;pwned\x07\n')
+# For the signal tests below: the demo motion looped to 144,000 frames (about 90 MB).
+loop = (frames + frames[::-1]) * 600
+write('long_motion.bvh', head + 'MOTION\nFrames: %d\n%s\n' % (len(loop), lines[1]) + '\n'.join(loop) + '\n')
 EOF
 "$KIRE" emphasize "$T/bom.bvh" -o "$T/bom_out.bvh" -q && ok || bad "a BVH starting with a UTF-8 BOM"
 msg=$("$KIRE" emphasize "$T/huge.bvh" -o "$T/h.bvh" -q 2>&1); rc=$?
@@ -181,16 +184,6 @@ done
 rm -f "$T/b.json"
 
 # ---- signals: every command stops within a second, exit 130, nothing left ----
-python3 - "$T" <<'EOF'
-import sys
-T = sys.argv[1]
-s = open(T + '/demo.bvh').read()
-head, motion = s.split('MOTION\n')
-lines = motion.rstrip('\n').split('\n')
-frames = lines[2:]
-loop = (frames + frames[::-1]) * 600
-open(T + '/long_motion.bvh', 'w').write(head + 'MOTION\nFrames: %d\n%s\n' % (len(loop), lines[1]) + '\n'.join(loop) + '\n')
-EOF
 signals=(
   "INT convert demo.mp4 -o sig.bvh --landmarks sig.json --overlay sig.mp4 --backend reference"
   "TERM landmarks demo.mp4 -o sig.json --backend reference"

@@ -10,6 +10,7 @@
 #include "kire/bvh.h"
 #include "kire/emphasis.h"
 #include "kire/fit.h"
+#include "kire/mmd.h"
 #include "kire/render.h"
 
 static float *fk_pos(const kire_motion *m, float **wr)
@@ -169,6 +170,25 @@ static void test_body_build(void **state)
         assert_true(avg.part[p].present);
         assert_true(slim.part[p].radius_m < avg.part[p].radius_m && avg.part[p].radius_m < broad.part[p].radius_m);
     }
+    /* A file of radii: the parts it names, the build's elsewhere; a name it does not know, refused. */
+    char path[512];
+    snprintf(path, sizeof path, "%s/radii.json", test_tmpdir());
+    FILE *f = fopen(path, "w");
+    fputs("{\"head\": 0.12, \"left_forearm\": 0.05}", f);
+    fclose(f);
+    kire_collision_opts_default(&o);
+    assert_int_equal(kire_collision_opts_load(path, &o, &err), KIRE_OK);
+    kire_collision_body filed;
+    assert_int_equal(kire_collision_body_make(&m, NULL, &o, &filed, &err), KIRE_OK);
+    assert_float_equal(filed.part[KIRE_PART_HEAD].radius_m, 0.12, 1e-6);
+    assert_float_equal(filed.part[KIRE_PART_L_FOREARM].radius_m, 0.05, 1e-6);
+    assert_float_equal(filed.part[KIRE_PART_CHEST].radius_m, avg.part[KIRE_PART_CHEST].radius_m, 1e-6);
+    f = fopen(path, "w");
+    fputs("{\"hed\": 0.12}", f);
+    fclose(f);
+    assert_int_equal(kire_collision_opts_load(path, &o, &err), KIRE_ERR_FORMAT);
+    assert_non_null(strstr(err.msg, "hed"));
+    unlink(path);
     assert_true(avg.scale > 0.8 && avg.scale < 1.2); /* Kire's skeleton is a 1.7 m adult */
     assert_true(fabs(avg.floor_y) < 0.05);            /* its feet stand on Y = 0 */
     kire_motion_free(&m);
@@ -205,12 +225,34 @@ static void test_shared_mocap(void **state)
     if (!ran) skip();
 }
 
+/* A PMX model's rigid bodies give the body's radii (Gene: a capsule or sphere on each standard bone). */
+static void test_pmx_radii(void **state)
+{
+    (void)state;
+    const char *path = shared_path("mmd/models/gene/Gene_light.pmx");
+    if (!path) skip();
+    kire_mmd_model model;
+    kire_error err;
+    assert_int_equal(kire_mmd_model_read(path, &model, &err), KIRE_OK);
+    float r[KIRE_PART_COUNT];
+    int n = kire_mmd_body_radii(&model, 0.08, r);
+    print_message("Gene's rigid bodies: %d parts; head %.1f cm, chest %.1f, forearm %.1f, thigh %.1f\n", n, r[KIRE_PART_HEAD] * 100,
+                  r[KIRE_PART_CHEST] * 100, r[KIRE_PART_L_FOREARM] * 100, r[KIRE_PART_L_THIGH] * 100);
+    assert_true(n >= 6);
+    static const int parts[] = {KIRE_PART_HEAD, KIRE_PART_NECK, KIRE_PART_CHEST, KIRE_PART_L_FOREARM, KIRE_PART_R_FOREARM,
+                                KIRE_PART_L_HAND}; /* Gene has no leg bodies: its cloak covers them */
+    for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++) assert_true(r[parts[i]] > 0.005 && r[parts[i]] < 0.2);
+    assert_true(r[KIRE_PART_HEAD] > r[KIRE_PART_L_FOREARM]);
+    kire_mmd_model_free(&model);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_planted_faults),
         cmocka_unit_test(test_body_build),
         cmocka_unit_test(test_shared_mocap),
+        cmocka_unit_test(test_pmx_radii),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

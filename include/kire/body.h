@@ -73,9 +73,15 @@ typedef struct kire_collision_opts {
     double radius_scale;      /* times the build's radii (default 1) */
     const char *limbs;        /* limb override (kire_limbs_find), NULL = by name */
     double floor_y;           /* NaN (default): the lowest foot point of the reference motion */
+    float radius_m[KIRE_PART_COUNT]; /* > 0: this part's radius in metres, instead of the build's
+                                        (e.g. a PMX model's rigid bodies: kire_mmd_body_radii) */
 } kire_collision_opts;
 
 void kire_collision_opts_default(kire_collision_opts *o);
+/* Radii from a small JSON file: {"head": 0.1, "chest": 0.12, ...} (part
+ * names as kire_body_part_names, metres; parts not named keep the build's).
+ * An unknown name or a radius outside 0.5-50 cm is refused, naming it. */
+kire_status kire_collision_opts_load(const char *path, kire_collision_opts *o, kire_error *err);
 /* The collision body of m's skeleton, sized from its bones (proportions of
  * character rigs: docs in src/body/body.c); ref (NULL = m) gives the floor. */
 kire_status kire_collision_body_make(const kire_motion *m, const kire_motion *ref, const kire_collision_opts *o, kire_collision_body *b,

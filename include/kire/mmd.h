@@ -189,6 +189,14 @@ kire_status kire_mmd_from_vmd_motion(const kire_mmd_model *model, const kire_vmd
  * kire_emphasize (the hands: under leg IK the legs follow 足ＩＫ, not their
  * own keys), back to keys at every frame. rep and emphasised (may be NULL)
  * receive the report and the motion, for stats and pictures. */
+/* The collision body's radii (metres, radius_m[kire_body_part]) from the
+ * model's own rigid bodies, by the standard bone each is on (頭 head, 首
+ * neck, 上半身* chest, 下半身 abdomen and pelvis, 腕 upper arm, ひじ
+ * forearm, 手首 hand, 足 thigh, ひざ shin, 足首 foot; twist bones count with
+ * their limb); the largest per part; 0 where the model has none. scale:
+ * metres per MMD unit. Returns the number of parts found. */
+int kire_mmd_body_radii(const kire_mmd_model *model, double scale, float radius_m[KIRE_PART_COUNT]);
+
 kire_status kire_mmd_emphasize(const kire_mmd_model *model, const kire_vmd *in, const kire_emphasis_opts *opts,
                                kire_vmd *out, kire_emphasis_report *rep, kire_motion *emphasised, kire_error *err);
 

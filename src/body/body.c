@@ -14,6 +14,7 @@
  */
 #define _GNU_SOURCE /* strcasestr */
 #include "kire/body.h"
+#include "kire/json.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -36,6 +37,29 @@ void kire_collision_opts_default(kire_collision_opts *o)
     o->build = KIRE_BODY_AVERAGE;
     o->radius_scale = 1;
     o->floor_y = NAN;
+}
+
+kire_status kire_collision_opts_load(const char *path, kire_collision_opts *o, kire_error *err)
+{
+    kire_json *j;
+    kire_status st = kire_json_load(path, &j, err);
+    if (st) return st;
+    if (j->type != KIRE_JSON_OBJECT) st = kire_error_set(err, KIRE_ERR_FORMAT, "%s: expected an object of part radii", path);
+    for (size_t i = 0; !st && i < j->n; i++) {
+        const kire_json *c = &j->child[i];
+        int part = -1;
+        for (int p = 0; p < KIRE_PART_FLOOR; p++)
+            if (!strcmp(c->key, kire_body_part_names[p])) part = p;
+        double r = kire_json_num(c, NAN);
+        if (part < 0)
+            st = kire_error_set(err, KIRE_ERR_FORMAT, "%s: no body part '%.60s' (head, neck, chest, abdomen, pelvis, "
+                                                      "left_forearm, ... right_foot)", path, c->key);
+        else if (!(r >= 0.005 && r <= 0.5))
+            st = kire_error_set(err, KIRE_ERR_FORMAT, "%s: the radius of %s must be 0.005 to 0.5 m", path, c->key);
+        else o->radius_m[part] = (float)r;
+    }
+    kire_json_free(j);
+    return st;
 }
 
 static double len3f(const float *v) { return sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]); }
@@ -127,7 +151,9 @@ kire_status kire_collision_body_make(const kire_motion *m, const kire_motion *re
     b->scale = n ? sum / n : 1;
     double k = b->scale * (o.radius_scale > 0 ? o.radius_scale : 1) *
                (o.build == KIRE_BODY_SLIM ? 0.85 : o.build == KIRE_BODY_BROAD ? 1.2 : 1.0);
-    for (int p = 0; p < KIRE_PART_COUNT; p++) b->part[p].radius_m = (float)(radius_avg[p] * k);
+    for (int p = 0; p < KIRE_PART_COUNT; p++)
+        b->part[p].radius_m = o.radius_m[p] > 0 ? (float)(o.radius_m[p] * (o.radius_scale > 0 ? o.radius_scale : 1))
+                                                : (float)(radius_avg[p] * k);
     int arms = b->limb[0].root >= 0 && b->limb[1].root >= 0, legs = b->limb[2].root >= 0 && b->limb[3].root >= 0;
     b->part[KIRE_PART_HEAD].present = b->head >= 0;
     b->part[KIRE_PART_NECK].present = b->head >= 0 && b->neck >= 0;

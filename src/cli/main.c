@@ -195,7 +195,7 @@ static void print_help(void)
            "  --ceiling X           a re-timed block's peak speed at most X times the input's (default 2, 0 off)\n"
            "  --max-hand-speed V, --max-foot-speed V  and at most V m/s (default 12 and 16)\n"
            "  --limbs SPEC          joints of unusual skeletons: left_hand=A,B,C;right_foot=D,E,F\n"
-           "  --body slim|average|broad  the collision body's build (default average)\n"
+           "  --body slim|average|broad|FILE.json  the collision body's build (default average), or part radii in metres\n"
            "  --no-penetration      do not push hands and forearms out of the body, feet onto the floor\n"
            "  --stats OUT.json, --plot OUT.png  (emphasize, blocks) numbers and pictures\n"
            "  -q, --quiet           no progress bar or summary\n"
@@ -330,7 +330,10 @@ static int parse_emphasis(int argc, char **argv, int *i, kire_emphasis_opts *e, 
         if (!strcmp(val, "average")) e->body.build = KIRE_BODY_AVERAGE;
         else if (!strcmp(val, "slim")) e->body.build = KIRE_BODY_SLIM;
         else if (!strcmp(val, "broad")) e->body.build = KIRE_BODY_BROAD;
-        else return 100 + usage_error("--body must be slim, average or broad, not '%s'", val);
+        else if (ends_with(val, ".json")) {
+            kire_error err;
+            if (kire_collision_opts_load(val, &e->body, &err)) return 100 + fail(&err);
+        } else return 100 + usage_error("--body must be slim, average, broad or a FILE.json of part radii, not '%s'", val);
         (*i)++;
         return 1;
     }

@@ -261,6 +261,35 @@ static float *twist_times(const kire_mmd_model *model, const kire_emphasis_repor
     return t;
 }
 
+int kire_mmd_body_radii(const kire_mmd_model *model, double scale, float radius_m[KIRE_PART_COUNT])
+{
+    static const struct {
+        const char *bone;
+        int part;
+    } map[] = {{"頭", KIRE_PART_HEAD},           {"首", KIRE_PART_NECK},          {"上半身", KIRE_PART_CHEST},
+               {"上半身2", KIRE_PART_CHEST},      {"上半身3", KIRE_PART_CHEST},     {"下半身", KIRE_PART_ABDOMEN},
+               {"下半身", KIRE_PART_PELVIS},      {"左腕", KIRE_PART_L_UPPERARM},  {"左腕捩", KIRE_PART_L_UPPERARM},
+               {"左ひじ", KIRE_PART_L_FOREARM},   {"左手捩", KIRE_PART_L_FOREARM}, {"左手首", KIRE_PART_L_HAND},
+               {"右腕", KIRE_PART_R_UPPERARM},    {"右腕捩", KIRE_PART_R_UPPERARM}, {"右ひじ", KIRE_PART_R_FOREARM},
+               {"右手捩", KIRE_PART_R_FOREARM},   {"右手首", KIRE_PART_R_HAND},    {"左足", KIRE_PART_L_THIGH},
+               {"左ひざ", KIRE_PART_L_SHIN},      {"左足首", KIRE_PART_L_FOOT},    {"右足", KIRE_PART_R_THIGH},
+               {"右ひざ", KIRE_PART_R_SHIN},      {"右足首", KIRE_PART_R_FOOT}};
+    memset(radius_m, 0, KIRE_PART_COUNT * sizeof(float));
+    for (int i = 0; i < model->n_rigid; i++) {
+        const kire_mmd_rigid *r = &model->rigid[i];
+        if (r->bone < 0 || r->bone >= model->n_bones) continue;
+        /* Sphere and capsule: their radius; box: its smallest half extent. */
+        double rad = r->shape == 1 ? fmin(r->size[0], fmin(r->size[1], r->size[2])) : r->size[0];
+        if (!(rad > 0 && rad < 100)) continue;
+        for (size_t k = 0; k < sizeof map / sizeof map[0]; k++)
+            if (!strcmp(model->bone[r->bone].name, map[k].bone) && rad * scale > radius_m[map[k].part])
+                radius_m[map[k].part] = (float)(rad * scale);
+    }
+    int n = 0;
+    for (int p = 0; p < KIRE_PART_COUNT; p++) n += radius_m[p] > 0;
+    return n;
+}
+
 kire_status kire_mmd_emphasize(const kire_mmd_model *model, const kire_vmd *in, const kire_emphasis_opts *opts,
                                kire_vmd *out, kire_emphasis_report *rep, kire_motion *emphasised, kire_error *err)
 {
@@ -269,6 +298,10 @@ kire_status kire_mmd_emphasize(const kire_mmd_model *model, const kire_vmd *in, 
     kire_emphasis_opts o;
     if (opts) o = *opts;
     else kire_emphasis_opts_default(&o);
+    /* The model's own body for penetration, where its rigid bodies give one (unless the caller gave radii). */
+    int given = 0;
+    for (int p = 0; p < KIRE_PART_COUNT; p++) given |= o.body.radius_m[p] > 0;
+    if (!given) kire_mmd_body_radii(model, scale, o.body.radius_m);
     o.limb_mask &= (1u << KIRE_LIMB_LEFT_HAND) | (1u << KIRE_LIMB_RIGHT_HAND);
     if (o.hold > 0 || o.step > 1)
         return kire_error_set(err, KIRE_ERR_UNSUPPORTED, "holds and stepped output change the timeline: not for VMD (yet)");

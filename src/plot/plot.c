@@ -108,6 +108,33 @@ static cairo_status_t write_cb(void *closure, const unsigned char *data, unsigne
     return fwrite(data, 1, len, (FILE *)closure) == len ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
 }
 
+/* Penetration over time, under the speed curves: where any limb was in the
+ * body or the floor deeper than a touch, before the pass (orange) and after
+ * it (red, normally none), on the frames [w0, w0 + span). */
+static void draw_penetration(cairo_t *cr, const kire_emphasis_report *rep, int w0, int span, double x0, double sx, double y1)
+{
+    if (!rep->have_penetration) return;
+    const kire_penetration_report *p = &rep->penetration;
+    for (int pass = 0; pass < 2; pass++) {
+        const kire_penetration *list = pass ? p->after : p->before;
+        int n = pass ? p->n_after : p->n_before;
+        if (pass) cairo_set_source_rgba(cr, 0.85, 0.0, 0.0, 0.9);
+        else cairo_set_source_rgba(cr, 1.0, 0.55, 0.0, 0.6);
+        for (int i = 0; i < n; i++) {
+            if (list[i].contact) continue;
+            double a = fmax(list[i].first - w0, 0), b = fmin(list[i].last - w0 + 1, span);
+            if (b <= a) continue;
+            cairo_rectangle(cr, x0 + a * sx, y1 - 10 + pass * 5, fmax((b - a) * sx, 1.5), 5);
+            cairo_fill(cr);
+        }
+    }
+    cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
+    char buf[120];
+    snprintf(buf, sizeof buf, "limb in the body or the floor: %d frames before (orange), %d after (red)", p->frames_in_before,
+             p->frames_in_after);
+    text(cr, x0 + 4, y1 - 14, 10, buf);
+}
+
 kire_status kire_plot_blocks(const char *png_path, int overwrite, const char *title, const kire_emphasis_report *rep,
                              const kire_motion *out, const kire_plot_thumb *thumbs, int n_thumbs, kire_error *err)
 {
@@ -257,6 +284,7 @@ kire_status kire_plot_blocks(const char *png_path, int overwrite, const char *ti
             }
             cairo_stroke(cr);
         }
+        draw_penetration(cr, rep, w0, span, x0, sx, y1);
         cairo_set_source_rgb(cr, 0, 0, 0);
         cairo_set_line_width(cr, 1);
         cairo_move_to(cr, x0, y1);

@@ -8,7 +8,9 @@
  * percentile and max, mm) and the airborne feet's; blocks the ceiling
  * eased and blocks above it; the fastest hand before and after; how well
  * the hands' block boundaries agree with the 30 fps clip's (fraction within
- * 2 frames of 30 fps, both ways); time. A benchmark: prints, never fails.
+ * 2 frames of 30 fps, both ways); time. The emphasis alone, without the
+ * penetration pass (kire_bench_emphasis times that). A benchmark: prints,
+ * never fails.
  *
  * usage: kire_bench_snap [FILE.bvh ...]
  */
@@ -67,6 +69,7 @@ static int run(const char *path, const kire_motion *m, double fps, const bounds 
 {
     kire_emphasis_opts o;
     kire_emphasis_opts_default(&o);
+    o.penetration = 0; /* the emphasis alone: the penetration pass moves hands off the path on purpose */
     kire_emphasis_report rep;
     kire_emphasis_metrics met;
     kire_motion out;

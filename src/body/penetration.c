@@ -274,6 +274,7 @@ static void joint_at(const float *wp, int J, int f, int j, double p[3])
 /* One arm at one frame: where it is, and what it must stay out of. */
 typedef struct arm_frame {
     double A[3], E0[3], W0[3], tip[3], up[3], l1, l2;
+    double orig[3], cap;      /* the wrist before any pass, and how far from it it may go (m) */
     frame_body fb;
     int fore, hand;
 } arm_frame;
@@ -319,19 +320,29 @@ static double arm_depth(const kire_collision_body *b, const arm_frame *a, const 
 
 /* From a start (dT, dH), pushes the wrist target and the elbow hint out of
  * every obstacle until the arm is within allow_m; never farther than twice
- * the starting depth plus 2 cm from the start. Returns the depth left. */
+ * the starting depth plus 2 cm from the start, nor than a->cap from where
+ * the wrist was before any pass. Returns the depth left. */
 static double arm_search(const kire_collision_body *b, const arm_frame *a, const kire_penetration_opts *o, double dT[3],
                          double dH[3])
 {
-    double budget = 0, start[3] = {dT[0], dT[1], dT[2]}, d = 0;
+    double budget = 0, start[3] = {dT[0], dT[1], dT[2]}, d = 0, prev_d = INFINITY;
+    double best_d = INFINITY, best_T[3], best_H[3];
+    int back_only = 0;
     for (int it = 0; it < 24; it++) {
         double push[3];
         d = arm_depth(b, a, dT, dH, o->clearance_m, push);
+        if (d < best_d) { /* the search returns the best it saw, never a worse arm */
+            best_d = d;
+            memcpy(best_T, dT, sizeof best_T);
+            memcpy(best_H, dH, sizeof best_H);
+        }
         if (!(d > o->allow_m)) break;
         if (it == 0) budget = 2 * (d + o->clearance_m) + 0.02;
-        /* Pushes that cancel (a hand between the thighs), or an arm too straight to go that way:
-         * drawn back toward the shoulder, which it always can. */
-        if (it >= 12 || sqrt(dot3(push, push)) < 0.25 * (d + o->clearance_m)) {
+        if (d > prev_d) back_only = 1; /* the push made it worse (the elbow went in): draw back instead */
+        prev_d = d;
+        /* Pushes that cancel (a hand between the thighs), an arm too straight to go that way, or
+         * one the push takes deeper: drawn back toward the shoulder, which it always can. */
+        if (back_only || it >= 12 || sqrt(dot3(push, push)) < 0.25 * (d + o->clearance_m)) {
             double back[3], bn;
             for (int c = 0; c < 3; c++) back[c] = a->A[c] - (a->W0[c] + dT[c]);
             bn = sqrt(dot3(back, back));
@@ -342,14 +353,37 @@ static double arm_search(const kire_collision_body *b, const arm_frame *a, const
             dH[c] += push[c];
         }
         double moved[3] = {dT[0] - start[0], dT[1] - start[1], dT[2] - start[2]}, mv = sqrt(dot3(moved, moved));
-        if (mv > budget) {
+        double total[3], tv;
+        for (int c = 0; c < 3; c++) total[c] = a->W0[c] + dT[c] - a->orig[c];
+        tv = sqrt(dot3(total, total));
+        if (mv > budget || tv > a->cap) { /* over this pass's budget, or too far from where the wrist began */
+            double k = fmin(budget / fmax(mv, 1e-12), 1);
             for (int c = 0; c < 3; c++) {
-                dT[c] = start[c] + moved[c] * budget / mv;
-                dH[c] = start[c] + (dH[c] - start[c]) * budget / mv;
+                double nt = start[c] + moved[c] * k;
+                dH[c] += nt - dT[c];
+                dT[c] = nt;
+                total[c] = a->W0[c] + dT[c] - a->orig[c];
             }
+            tv = sqrt(dot3(total, total));
+            if (tv > a->cap)
+                for (int c = 0; c < 3; c++) {
+                    double nt = a->orig[c] - a->W0[c] + total[c] * a->cap / tv;
+                    dH[c] += nt - dT[c];
+                    dT[c] = nt;
+                }
             d = arm_depth(b, a, dT, dH, o->clearance_m, NULL);
+            if (d < best_d) {
+                best_d = d;
+                memcpy(best_T, dT, sizeof best_T);
+                memcpy(best_H, dH, sizeof best_H);
+            }
             break;
         }
+    }
+    if (best_d < d) {
+        memcpy(dT, best_T, sizeof best_T);
+        memcpy(dH, best_H, sizeof best_H);
+        d = best_d;
     }
     return d;
 }
@@ -360,10 +394,13 @@ static double arm_search(const kire_collision_body *b, const arm_frame *a, const
  * out, the one nearer the previous frame's, so the correction does not jump
  * from one side of a part to the other between frames. */
 static void arm_correction(const kire_collision_body *b, const kire_motion *m, const float *wp, const float *wr, int side, int f,
-                           const kire_penetration_opts *o, const double *prev, double dT[3], double dH[3])
+                           const kire_penetration_opts *o, const double *prev, const double orig[3], double cap, double dT[3],
+                           double dH[3])
 {
     arm_frame a;
     arm_frame_at(b, m, wp, wr, side, f, &a);
+    memcpy(a.orig, orig, sizeof a.orig);
+    a.cap = cap;
     double cT[3] = {0, 0, 0}, cH[3] = {0, 0, 0};
     double dc = arm_search(b, &a, o, cT, cH);
     memcpy(dT, cT, sizeof cT);
@@ -383,12 +420,111 @@ static void arm_correction(const kire_collision_body *b, const kire_motion *m, c
     }
 }
 
+/* Within each run of frames with their own correction, the corrections
+ * smoothed by a Gaussian of sigma frames (over that run only), so the push
+ * does not change much from frame to frame; what this leaves inside is
+ * taken up by the next pass. raw[F][6]. */
+static void smooth_runs(double *raw, const unsigned char *own, int F, double sigma)
+{
+    int R = (int)ceil(2 * sigma);
+    double *tmp = malloc((size_t)(F > 0 ? F : 1) * 6 * sizeof(double));
+    if (!tmp || R < 1) {
+        free(tmp);
+        return;
+    }
+    memcpy(tmp, raw, (size_t)F * 6 * sizeof(double));
+    for (int a = 0; a < F;) {
+        if (!own[a]) {
+            a++;
+            continue;
+        }
+        int b = a;
+        while (b < F && own[b]) b++;
+        for (int f = a; f < b; f++) {
+            double acc[6] = {0}, wsum = 0;
+            for (int g = f - R < a ? a : f - R; g <= f + R && g < b; g++) {
+                double wg = exp(-0.5 * (g - f) * (g - f) / (sigma * sigma));
+                for (int k = 0; k < 6; k++) acc[k] += wg * tmp[(size_t)g * 6 + k];
+                wsum += wg;
+            }
+            for (int k = 0; k < 6; k++) raw[(size_t)f * 6 + k] = acc[k] / wsum;
+        }
+        a = b;
+    }
+    free(tmp);
+}
+
 static double smoothstep(double x) { return x <= 0 ? 0 : x >= 1 ? 1 : x * x * (3 - 2 * x); }
 
-/* One limb: raw corrections where its pairs are deeper than allowed, eased
- * over n_e frames either side, applied by two-bone IK. */
+/* A limb's raw correction at each frame where its pairs are deeper than
+ * allowed (own[f] = 1): raw[F][6], the end target's move then the hint's.
+ * Arms go out one side per run: a frame pushed against its run's mean way
+ * out is searched again from that mean. Returns whether any frame has one. */
+static int raw_corrections(const kire_motion *m, const kire_collision_body *b, const float *wp, const float *wr,
+                           const double *depth, int l, const kire_penetration_opts *o, int ease, const double *orig, double *raw,
+                           unsigned char *own)
+{
+    const int F = m->n_frames;
+    int any = 0;
+    for (int f = 0; f < F; f++) {
+        const double *d = depth + (size_t)f * N_PAIRS;
+        int deep = 0;
+        if (l < 2) {
+            for (int p = l * 14; p < l * 14 + 14; p++) deep |= d[p] > o->allow_m;
+            if (deep)
+                arm_correction(b, m, wp, wr, l, f, o, f > 0 && own[f - 1] ? &raw[(f - 1) * 6] : NULL, &orig[(size_t)f * 4],
+                               ease ? orig[(size_t)f * 4 + 3] : INFINITY, &raw[f * 6], &raw[f * 6 + 3]);
+        } else if (d[28 + (l - 2)] > FLOOR_ALLOW_M) {
+            deep = 1;
+            raw[f * 6 + 1] = raw[f * 6 + 4] = d[28 + (l - 2)]; /* lift the ankle and the knee's hint onto the floor */
+        }
+        own[f] = (unsigned char)deep;
+        any |= deep;
+    }
+    for (int a = 0; l < 2 && a < F;) {
+        if (!own[a]) {
+            a++;
+            continue;
+        }
+        int e = a;
+        double mean[6] = {0};
+        for (; e < F && own[e]; e++)
+            for (int k = 0; k < 6; k++) mean[k] += raw[(size_t)e * 6 + k];
+        for (int k = 0; k < 6; k++) mean[k] /= e - a;
+        for (int f = a; f < e; f++)
+            if (dot3(&raw[(size_t)f * 6], mean) < 0)
+                arm_correction(b, m, wp, wr, l, f, o, mean, &orig[(size_t)f * 4], ease ? orig[(size_t)f * 4 + 3] : INFINITY,
+                               &raw[f * 6], &raw[f * 6 + 3]);
+        a = e;
+    }
+    return any;
+}
+
+/* Easing: each frame within n_e of a corrected frame g takes g's correction
+ * times smoothstep(1 - |f - g| / (n_e + 1)), the largest such; a frame with
+ * its own correction keeps it. w[F], src[F] out; best[F] work (zeroed). */
+static void ease_weights(const double *raw, const unsigned char *own, int F, int n_e, float *w, int *src, double *best)
+{
+    for (int g = 0; g < F; g++) {
+        if (!own[g]) continue;
+        double mag = sqrt(dot3(&raw[(size_t)g * 6], &raw[(size_t)g * 6])) + 1e-12;
+        for (int f = g - n_e < 0 ? 0 : g - n_e; f <= g + n_e && f < F; f++) {
+            double wt = f == g ? 1 : smoothstep(1.0 - fabs((double)(f - g)) / (n_e + 1));
+            if (own[f] && f != g) continue;
+            if (wt * mag > best[f]) {
+                best[f] = wt * mag;
+                w[f] = (float)wt;
+                src[f] = g;
+            }
+        }
+    }
+}
+
+/* One limb: raw corrections, smoothed along each run (eased passes), eased
+ * in and out, applied by two-bone IK keeping the end's world orientation. */
 static kire_status resolve_limb(kire_motion *m, const kire_collision_body *b, const float *wp, const float *wr, const double *depth,
-                                int l, const kire_penetration_opts *o, int ease, unsigned char *changed, kire_error *err)
+                                int l, const kire_penetration_opts *o, int ease, const double *orig, unsigned char *changed,
+                                kire_error *err)
 {
     const int F = m->n_frames, J = m->skel.n_joints;
     const kire_limb *L = &b->limb[l];
@@ -400,37 +536,14 @@ static kire_status resolve_limb(kire_motion *m, const kire_collision_body *b, co
         free(raw), free(best), free(src), free(w), free(own);
         return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     }
-    int any = 0;
+    if (raw_corrections(m, b, wp, wr, depth, l, o, ease, orig, raw, own)) {
+        int n_e = (int)lround(o->ease_s / m->frame_time);
+        if (n_e < 1) n_e = 1;
+        if (ease) smooth_runs(raw, own, F, 0.5 * n_e);
+        else n_e = 0; /* the last pass: what is still in, out on its own frames */
+        ease_weights(raw, own, F, n_e, w, src, best);
+    }
     for (int f = 0; f < F; f++) {
-        const double *d = depth + (size_t)f * N_PAIRS;
-        int deep = 0;
-        if (l < 2) {
-            for (int p = l * 14; p < l * 14 + 14; p++) deep |= d[p] > o->allow_m;
-            if (deep) arm_correction(b, m, wp, wr, l, f, o, f > 0 && own[f - 1] ? &raw[(f - 1) * 6] : NULL, &raw[f * 6], &raw[f * 6 + 3]);
-        } else if (d[28 + (l - 2)] > FLOOR_ALLOW_M) {
-            deep = 1;
-            raw[f * 6 + 1] = raw[f * 6 + 4] = d[28 + (l - 2)]; /* lift the ankle and the knee's hint onto the floor */
-        }
-        own[f] = deep;
-        any |= deep;
-    }
-    int n_e = (int)lround(o->ease_s / m->frame_time);
-    if (n_e < 1) n_e = 1;
-    if (!ease) n_e = 0; /* the last pass: what is still in, out on its own frames */
-    for (int g = 0; any && g < F; g++) {
-        if (!own[g]) continue;
-        double mag = sqrt(raw[g * 6] * raw[g * 6] + raw[g * 6 + 1] * raw[g * 6 + 1] + raw[g * 6 + 2] * raw[g * 6 + 2]) + 1e-12;
-        for (int f = g - n_e < 0 ? 0 : g - n_e; f <= g + n_e && f < F; f++) {
-            double wt = f == g ? 1 : smoothstep(1.0 - fabs((double)(f - g)) / (n_e + 1));
-            if (own[f] && f != g) continue; /* a frame with its own correction keeps it */
-            if (wt * mag > best[f]) {
-                best[f] = wt * mag;
-                w[f] = (float)wt;
-                src[f] = g;
-            }
-        }
-    }
-    for (int f = 0; any && f < F; f++) {
         if (w[f] <= 0) continue;
         const double *c = &raw[(size_t)src[f] * 6];
         double T[3], H[3];
@@ -438,9 +551,9 @@ static kire_status resolve_limb(kire_motion *m, const kire_collision_body *b, co
             T[k] = wp[((size_t)f * J + L->end) * 3 + k] + w[f] * c[k];
             H[k] = wp[((size_t)f * J + L->mid) * 3 + k] + w[f] * c[3 + k];
         }
-        float *lr = &m->local_rot[((size_t)f * J + L->root) * 4], *lm = &m->local_rot[((size_t)f * J + L->mid) * 4],
-              *le = &m->local_rot[((size_t)f * J + L->end) * 4];
-        kire_motion_two_bone_ik(m, wr, wp, L->root, L->mid, L->end, f, lr, lm, le, &wr[((size_t)f * J + L->end) * 4], T, H);
+        float *r = &m->local_rot[(size_t)f * J * 4];
+        kire_motion_two_bone_ik(m, wr, wp, L->root, L->mid, L->end, f, r + L->root * 4, r + L->mid * 4, r + L->end * 4,
+                                &wr[((size_t)f * J + L->end) * 4], T, H);
         changed[f] = 1;
     }
     free(raw), free(best), free(src), free(w), free(own);
@@ -459,17 +572,33 @@ kire_status kire_penetration_resolve(kire_motion *m, const kire_collision_body *
     r.frames = F;
     float *wp = NULL, *wr = NULL;
     double *depth = malloc((size_t)(F > 0 ? F : 1) * N_PAIRS * sizeof(double));
+    double *orig = malloc((size_t)(F > 0 ? F : 1) * 8 * sizeof(double)); /* per arm and frame: wrist (3), cap */
     unsigned char *changed = calloc((size_t)(F > 0 ? F : 1), 1);
-    kire_status st = !depth || !changed ? kire_error_set(err, KIRE_ERR_NOMEM, "out of memory") : KIRE_OK;
+    kire_status st = !depth || !changed || !orig ? kire_error_set(err, KIRE_ERR_NOMEM, "out of memory") : KIRE_OK;
     /* Passes until nothing is in: a correction eased into a neighbouring frame may meet another
-     * part there; the last pass corrects only the frames still in, without easing. */
+     * part there. The eased passes keep each wrist within three times its depth and 5 cm of where
+     * it began (smooth, never far); the last pass corrects only the frames still in, on their own
+     * frames, each by at most twice what is left of its depth and 2 cm. */
     enum { PASSES = 5 };
     for (int pass = 0; !st && pass <= PASSES; pass++) {
         if ((st = fk_alloc(m, &wp, &wr, err))) break;
         depths(m, b, wp, wr, depth);
         int fin = 0;
         double mx = 0;
-        if (pass == 0) st = stretches(depth, F, &o, 0, &r.before, &r.n_before, &r.frames_in_before, &r.max_depth_before_m, err);
+        if (pass == 0) {
+            st = stretches(depth, F, &o, 0, &r.before, &r.n_before, &r.frames_in_before, &r.max_depth_before_m, err);
+            /* Where each wrist starts, and how far the eased passes may move it: three times the
+             * deepest it is within the easing time either side, and 5 cm. */
+            int n_e = (int)lround(o.ease_s / m->frame_time);
+            for (int side = 0; side < 2; side++)
+                for (int f = 0; f < F && b->limb[side].end >= 0; f++) {
+                    double *q = &orig[((size_t)side * F + f) * 4], dmax = 0;
+                    joint_at(wp, m->skel.n_joints, f, b->limb[side].end, q);
+                    for (int g = f - n_e < 0 ? 0 : f - n_e; g <= f + n_e && g < F; g++)
+                        for (int p = side * 14; p < side * 14 + 14; p++) dmax = fmax(dmax, depth[(size_t)g * N_PAIRS + p]);
+                    q[3] = 3 * dmax + 0.05;
+                }
+        }
         else {
             kire_penetration *tmp;
             int nt;
@@ -488,7 +617,7 @@ kire_status kire_penetration_resolve(kire_motion *m, const kire_collision_body *
                 if ((st = fk_alloc(m, &wp, &wr, err))) break;
                 depths(m, b, wp, wr, depth);
             }
-            st = resolve_limb(m, b, wp, wr, depth, l, &o, pass < PASSES - 1, changed, err);
+            st = resolve_limb(m, b, wp, wr, depth, l, &o, pass < PASSES - 1, &orig[(size_t)(l < 2 ? l : 0) * F * 4], changed, err);
         }
         free(wp);
         free(wr);
@@ -503,6 +632,7 @@ kire_status kire_penetration_resolve(kire_motion *m, const kire_collision_body *
     free(wp);
     free(wr);
     free(depth);
+    free(orig);
     free(changed);
     if (st) kire_penetration_report_free(&r);
     if (rep) *rep = r;

@@ -8,6 +8,7 @@
 #include "nn_internal.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -22,7 +23,8 @@
  * times slower than one thread. Each run is timed and the faster runtime
  * is used (the pool only when clearly faster); the other is tried again now
  * and then (after 16 runs, then twice as long each time it loses, up to
- * 1024), so the choice follows the load. */
+ * 1024), so the choice follows the load. Set up on a busy machine, a model
+ * starts alone. */
 enum { XNN_POOL = 0, XNN_ALONE = 1 };
 
 struct nn_xnn {
@@ -34,6 +36,7 @@ struct nn_xnn {
     double seconds[2];        /* running mean time of a run on each runtime */
     int timed[2];             /* runs timed on each */
     int use;                  /* the runtime in use */
+    int busy_start;           /* the machine was busy when the model was set up: alone first */
     int until_probe, probe_gap;
 };
 
@@ -91,6 +94,23 @@ void nn_xnn_free(nn_xnn *x)
             goto fail;                                                                       \
         }                                                                                    \
     } while (0)
+
+/* How many CPUs the rest of the machine keeps busy: the larger of the
+ * 1-minute load average and the processes runnable right now (Linux's
+ * /proc/loadavg, less this one). */
+static double other_load(void)
+{
+    double avg = 0, now = 0;
+    FILE *f = fopen("/proc/loadavg", "r");
+    if (f) {
+        int running = 0, total = 0;
+        if (fscanf(f, "%lf %*f %*f %d/%d", &avg, &running, &total) == 3) now = running - 1;
+        fclose(f);
+    } else if (getloadavg(&avg, 1) != 1) {
+        avg = 0;
+    }
+    return fmax(avg, now);
+}
 
 kire_status nn_xnn_create(const kire_nn_model *m, int threads, float **buf, unsigned char *own, nn_xnn **out,
                           int *in_xnn, kire_error *err)
@@ -239,6 +259,13 @@ kire_status nn_xnn_create(const kire_nn_model *m, int threads, float **buf, unsi
     XCHECK(xnn_create_runtime_v2(x->subgraph, NULL, 0, &x->runtime[XNN_ALONE]), "the runtime");
     x->use = x->pool ? XNN_POOL : XNN_ALONE;
     x->probe_gap = 16;
+    /* Fewer than 1.5 CPUs left over by the rest of the machine: start alone and try the pool only
+     * as a probe, after 64 runs. */
+    if (x->pool && threads - other_load() < 1.5) {
+        x->use = XNN_ALONE;
+        x->busy_start = 1;
+        x->probe_gap = x->until_probe = 64;
+    }
     x->ext = calloc((size_t)n_ext + 1, sizeof *x->ext);
     if (!x->ext) {
         st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
@@ -286,6 +313,12 @@ static double now_seconds(void)
 static int pick_runtime(nn_xnn *x)
 {
     if (!x->pool) return XNN_ALONE;
+    if (x->busy_start) { /* alone until the first probe, which then times the pool twice */
+        if (x->timed[XNN_ALONE] < 2 || (x->timed[XNN_POOL] == 0 && --x->until_probe > 0)) return XNN_ALONE;
+        if (x->timed[XNN_POOL] < 2) return XNN_POOL;
+        x->busy_start = 0;
+        x->until_probe = x->probe_gap;
+    }
     for (int r = 0; r < 2; r++)
         if (x->timed[r] < 2) return r;
     if (--x->until_probe <= 0) return 1 - x->use;

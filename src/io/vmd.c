@@ -11,6 +11,7 @@
  * Sections after the morphs may be missing in older files.
  */
 #include "kire/io.h"
+#include "bytes.h"
 #include "kire/mmd.h"
 
 #include <stdio.h>
@@ -30,35 +31,7 @@ const uint8_t kire_vmd_interp_linear[64] = {
 
 static const char MAGIC_NEW[] = "Vocaloid Motion Data 0002", MAGIC_OLD[] = "Vocaloid Motion Data file";
 
-typedef struct reader {
-    const unsigned char *p;
-    size_t n, off;
-    const char *name;
-    kire_error *err;
-} reader;
-
-static kire_status need(reader *r, size_t k, const char *what)
-{
-    if (k > r->n - r->off)
-        return kire_error_set(r->err, KIRE_ERR_FORMAT, "%s: truncated at byte %zu (%s): not a complete VMD file", r->name,
-                              r->off, what);
-    return KIRE_OK;
-}
-
-static uint32_t get_u32(reader *r)
-{
-    const unsigned char *b = r->p + r->off;
-    r->off += 4;
-    return (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 | (uint32_t)b[3] << 24;
-}
-
-static float get_f32(reader *r)
-{
-    uint32_t u = get_u32(r);
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return f;
-}
+typedef kire_bytes reader;
 
 /* A name field of len bytes: raw bytes kept, UTF-8 decoded. */
 static kire_status get_name(reader *r, size_t len, uint8_t *raw, char *utf8)
@@ -70,31 +43,19 @@ static kire_status get_name(reader *r, size_t len, uint8_t *raw, char *utf8)
     return KIRE_OK;
 }
 
-/* A section's count, checked against the bytes left (each record at least rec bytes). */
-static kire_status get_count(reader *r, size_t rec, const char *what, uint32_t *count)
-{
-    kire_status st = need(r, 4, what);
-    if (st) return st;
-    *count = get_u32(r);
-    if ((uint64_t)*count * rec > r->n - r->off)
-        return kire_error_set(r->err, KIRE_ERR_FORMAT, "%s: %u %s promised but the file ends first: truncated or corrupt",
-                              r->name, *count, what);
-    return KIRE_OK;
-}
-
 static kire_status read_bones(reader *r, kire_vmd *v)
 {
     uint32_t n;
-    kire_status st = get_count(r, 111, "bone keys", &n);
+    kire_status st = kire_bytes_count(r, 111, "bone keys", &n);
     if (st) return st;
     v->bone_keys = calloc(n ? n : 1, sizeof *v->bone_keys);
     if (!v->bone_keys) return kire_error_set(r->err, KIRE_ERR_NOMEM, "out of memory for %u bone keys", n);
     for (uint32_t i = 0; i < n; i++) {
         kire_vmd_bone_key *k = &v->bone_keys[i];
         if ((st = get_name(r, 15, k->sjis, k->name))) return st;
-        k->frame = get_u32(r);
-        for (int c = 0; c < 3; c++) k->pos[c] = get_f32(r);
-        for (int c = 0; c < 4; c++) k->rot[c] = get_f32(r);
+        k->frame = kire_bytes_u32(r);
+        for (int c = 0; c < 3; c++) k->pos[c] = kire_bytes_f32(r);
+        for (int c = 0; c < 4; c++) k->rot[c] = kire_bytes_f32(r);
         memcpy(k->interp, r->p + r->off, 64);
         r->off += 64;
         v->n_bone_keys = (int)i + 1;
@@ -105,15 +66,15 @@ static kire_status read_bones(reader *r, kire_vmd *v)
 static kire_status read_morphs(reader *r, kire_vmd *v)
 {
     uint32_t n;
-    kire_status st = get_count(r, 23, "morph keys", &n);
+    kire_status st = kire_bytes_count(r, 23, "morph keys", &n);
     if (st) return st;
     v->morph_keys = calloc(n ? n : 1, sizeof *v->morph_keys);
     if (!v->morph_keys) return kire_error_set(r->err, KIRE_ERR_NOMEM, "out of memory for %u morph keys", n);
     for (uint32_t i = 0; i < n; i++) {
         kire_vmd_morph_key *k = &v->morph_keys[i];
         if ((st = get_name(r, 15, k->sjis, k->name))) return st;
-        k->frame = get_u32(r);
-        k->weight = get_f32(r);
+        k->frame = kire_bytes_u32(r);
+        k->weight = kire_bytes_f32(r);
         v->n_morph_keys = (int)i + 1;
     }
     return KIRE_OK;
@@ -122,7 +83,7 @@ static kire_status read_morphs(reader *r, kire_vmd *v)
 /* Camera, light and self-shadow: fixed-size records kept as bytes. */
 static kire_status read_raw(reader *r, size_t rec, const char *what, uint32_t *count, unsigned char **data)
 {
-    kire_status st = get_count(r, rec, what, count);
+    kire_status st = kire_bytes_count(r, rec, what, count);
     if (st) return st;
     *data = malloc(*count * rec + 1);
     if (!*data) return kire_error_set(r->err, KIRE_ERR_NOMEM, "out of memory for %u %s", *count, what);
@@ -134,17 +95,17 @@ static kire_status read_raw(reader *r, size_t rec, const char *what, uint32_t *c
 static kire_status read_properties(reader *r, kire_vmd *v)
 {
     uint32_t n;
-    kire_status st = get_count(r, 9, "property keys", &n);
+    kire_status st = kire_bytes_count(r, 9, "property keys", &n);
     if (st) return st;
     v->property_keys = calloc(n ? n : 1, sizeof *v->property_keys);
     if (!v->property_keys) return kire_error_set(r->err, KIRE_ERR_NOMEM, "out of memory for %u property keys", n);
     for (uint32_t i = 0; i < n; i++) {
         kire_vmd_property_key *k = &v->property_keys[i];
-        if ((st = need(r, 9, "a property key"))) return st;
-        k->frame = get_u32(r);
+        if ((st = kire_bytes_need(r, 9, "a property key"))) return st;
+        k->frame = kire_bytes_u32(r);
         k->visible = r->p[r->off++];
         uint32_t m;
-        if ((st = get_count(r, 21, "IK states", &m))) return st;
+        if ((st = kire_bytes_count(r, 21, "IK states", &m))) return st;
         k->ik = calloc(m ? m : 1, sizeof *k->ik);
         if (!k->ik) return kire_error_set(r->err, KIRE_ERR_NOMEM, "out of memory for %u IK states", m);
         v->n_property_keys = (int)i + 1;
@@ -160,13 +121,13 @@ static kire_status read_properties(reader *r, kire_vmd *v)
 kire_status kire_vmd_parse(const unsigned char *data, size_t n, const char *name, kire_vmd *v, kire_error *err)
 {
     memset(v, 0, sizeof *v);
-    reader r = {data, n, 0, name, err};
+    reader r = {data, n, 0, name, "VMD file", err};
     if (n < 30 || (memcmp(data, MAGIC_NEW, sizeof MAGIC_NEW - 1) && memcmp(data, MAGIC_OLD, sizeof MAGIC_OLD - 1)))
         return kire_error_set(err, KIRE_ERR_FORMAT, "%s is not a VMD motion file (no 'Vocaloid Motion Data' header)", name);
     size_t name_len = memcmp(data, MAGIC_NEW, sizeof MAGIC_NEW - 1) ? 10 : 20;
     if (name_len == 20) memcpy(v->magic, data, 30); /* an old header is written back as a new one */
     r.off = 30;
-    kire_status st = need(&r, name_len, "the model name");
+    kire_status st = kire_bytes_need(&r, name_len, "the model name");
     if (!st) st = get_name(&r, name_len, v->model_sjis, v->model_name);
     if (!st) st = read_bones(&r, v);
     if (!st) v->n_sections = 1;

@@ -560,6 +560,41 @@ static kire_status resolve_limb(kire_motion *m, const kire_collision_body *b, co
     return KIRE_OK;
 }
 
+/* Where each wrist starts (orig[side][F][0..2]) and how far the eased passes
+ * may move it (orig[..][3]): three times the deepest it is within the easing
+ * time either side, and 5 cm. */
+static void wrist_budgets(const kire_motion *m, const kire_collision_body *b, const float *wp, const double *depth,
+                          const kire_penetration_opts *o, double *orig)
+{
+    const int F = m->n_frames;
+    int n_e = (int)lround(o->ease_s / m->frame_time);
+    for (int side = 0; side < 2; side++)
+        for (int f = 0; f < F && b->limb[side].end >= 0; f++) {
+            double *q = &orig[((size_t)side * F + f) * 4], dmax = 0;
+            joint_at(wp, m->skel.n_joints, f, b->limb[side].end, q);
+            for (int g = f - n_e < 0 ? 0 : f - n_e; g <= f + n_e && g < F; g++)
+                for (int p = side * 14; p < side * 14 + 14; p++) dmax = fmax(dmax, depth[(size_t)g * N_PAIRS + p]);
+            q[3] = 3 * dmax + 0.05;
+        }
+}
+
+/* One pass over the limbs, feet first: a leg lifted moves its thigh, which
+ * the hands are then kept out of (forward kinematics and depths redone
+ * between). wp, wr, depth are m's on entry. */
+static kire_status one_pass(kire_motion *m, const kire_collision_body *b, float *wp, float *wr, double *depth,
+                            const kire_penetration_opts *o, int ease, const double *orig, unsigned char *changed, kire_error *err)
+{
+    kire_status st = KIRE_OK;
+    for (int l = 2; !st && l < KIRE_LIMB_COUNT; l++)
+        if (b->limb[l].root >= 0) st = resolve_limb(m, b, wp, wr, depth, l, o, ease, orig, changed, err);
+    if (st) return st;
+    kire_motion_fk(m, wp, wr);
+    depths(m, b, wp, wr, depth);
+    for (int l = 0; !st && l < 2; l++)
+        if (b->limb[l].root >= 0) st = resolve_limb(m, b, wp, wr, depth, l, o, ease, &orig[(size_t)l * m->n_frames * 4], changed, err);
+    return st;
+}
+
 kire_status kire_penetration_resolve(kire_motion *m, const kire_collision_body *b, const kire_penetration_opts *opts,
                                      kire_penetration_report *rep, kire_error *err)
 {
@@ -574,57 +609,32 @@ kire_status kire_penetration_resolve(kire_motion *m, const kire_collision_body *
     double *depth = malloc((size_t)(F > 0 ? F : 1) * N_PAIRS * sizeof(double));
     double *orig = malloc((size_t)(F > 0 ? F : 1) * 8 * sizeof(double)); /* per arm and frame: wrist (3), cap */
     unsigned char *changed = calloc((size_t)(F > 0 ? F : 1), 1);
-    kire_status st = !depth || !changed || !orig ? kire_error_set(err, KIRE_ERR_NOMEM, "out of memory") : KIRE_OK;
+    kire_status st = !depth || !changed || !orig ? kire_error_set(err, KIRE_ERR_NOMEM, "out of memory") : fk_alloc(m, &wp, &wr, err);
     /* Passes until nothing is in: a correction eased into a neighbouring frame may meet another
      * part there. The eased passes keep each wrist within three times its depth and 5 cm of where
      * it began (smooth, never far); the last pass corrects only the frames still in, on their own
      * frames, each by at most twice what is left of its depth and 2 cm. */
     enum { PASSES = 5 };
-    for (int pass = 0; !st && pass <= PASSES; pass++) {
-        if ((st = fk_alloc(m, &wp, &wr, err))) break;
+    for (int pass = 0; !st && pass < PASSES; pass++) {
+        if (pass > 0) kire_motion_fk(m, wp, wr);
         depths(m, b, wp, wr, depth);
-        int fin = 0;
-        double mx = 0;
+        int in = 0;
         if (pass == 0) {
             st = stretches(depth, F, &o, 0, &r.before, &r.n_before, &r.frames_in_before, &r.max_depth_before_m, err);
-            /* Where each wrist starts, and how far the eased passes may move it: three times the
-             * deepest it is within the easing time either side, and 5 cm. */
-            int n_e = (int)lround(o.ease_s / m->frame_time);
-            for (int side = 0; side < 2; side++)
-                for (int f = 0; f < F && b->limb[side].end >= 0; f++) {
-                    double *q = &orig[((size_t)side * F + f) * 4], dmax = 0;
-                    joint_at(wp, m->skel.n_joints, f, b->limb[side].end, q);
-                    for (int g = f - n_e < 0 ? 0 : f - n_e; g <= f + n_e && g < F; g++)
-                        for (int p = side * 14; p < side * 14 + 14; p++) dmax = fmax(dmax, depth[(size_t)g * N_PAIRS + p]);
-                    q[3] = 3 * dmax + 0.05;
-                }
-        }
-        else {
-            kire_penetration *tmp;
+            wrist_budgets(m, b, wp, depth, &o, orig);
+            in = r.frames_in_before;
+        } else {
+            kire_penetration *tmp = NULL;
             int nt;
-            st = stretches(depth, F, &o, 1, &tmp, &nt, &fin, &mx, err);
-            if (!st) free(tmp);
+            double mx;
+            st = stretches(depth, F, &o, 1, &tmp, &nt, &in, &mx, err);
+            free(tmp);
         }
-        if (!st && pass == PASSES) break;
-        if (!st && (pass == 0 ? r.frames_in_before : fin) == 0) break;
-        /* Feet first: a leg lifted moves its thigh, which the hands are then kept out of. */
-        for (int k = 0; !st && k < KIRE_LIMB_COUNT; k++) {
-            int l = (k + 2) % KIRE_LIMB_COUNT;
-            if (b->limb[l].root < 0) continue;
-            if (k == 2 && l == 0) { /* the arms against the legs as they now are */
-                free(wp), free(wr);
-                wp = wr = NULL;
-                if ((st = fk_alloc(m, &wp, &wr, err))) break;
-                depths(m, b, wp, wr, depth);
-            }
-            st = resolve_limb(m, b, wp, wr, depth, l, &o, pass < PASSES - 1, &orig[(size_t)(l < 2 ? l : 0) * F * 4], changed, err);
-        }
-        free(wp);
-        free(wr);
-        wp = wr = NULL;
+        if (!st && in > 0) st = one_pass(m, b, wp, wr, depth, &o, pass < PASSES - 1, orig, changed, err);
+        if (in == 0) break;
     }
-    if (!st && !wp) st = fk_alloc(m, &wp, &wr, err);
     if (!st) {
+        kire_motion_fk(m, wp, wr);
         depths(m, b, wp, wr, depth);
         st = stretches(depth, F, &o, 1, &r.after, &r.n_after, &r.frames_in_after, &r.max_depth_after_m, err);
     }

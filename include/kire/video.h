@@ -36,6 +36,13 @@ const kire_video_info *kire_video_get_info(const kire_video *v);
  * image owned by v (valid until the next call), *t is its presentation time
  * in seconds from the stream start; at the end *got is 0. */
 kire_status kire_video_next(kire_video *v, const kire_image **frame, double *t, int *got, kire_error *err);
+/* Copies of the video's pictures at a motion's frames: frames[0..n) are
+ * motion frame indices, ascending, on the timeline start_time + k *
+ * frame_time (seconds; kire_fit_info's start_time); out[i] gets the first
+ * picture at or after frame i (allocated; kire_image_free each). *got: how
+ * many were found (the clip may end first). */
+kire_status kire_video_frames_at(const char *path, double start_time, double frame_time, const int *frames, int n,
+                                 kire_image *out, int *got, kire_error *err);
 
 /* Skips to the first frame at or after t seconds (decoding from the
  * preceding keyframe). */

@@ -386,6 +386,18 @@ static int parse_track(int argc, char **argv, int *i, kire_track_opts *t)
     return 1;
 }
 
+/* What every command's parser ends with: --force, --quiet, an unknown
+ * option, the input. Returns -1 when a was taken, else an exit code. */
+static int parse_tail(const char *a, int *force, int *quiet, const char **in)
+{
+    if (!strcmp(a, "--force") || !strcmp(a, "-f")) *force = 1;
+    else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) *quiet = 1;
+    else if (a[0] == '-' && a[1]) return usage_error("unknown option %s", a);
+    else if (!*in) *in = a;
+    else return usage_error("unexpected argument '%s'", a);
+    return -1;
+}
+
 /* Returns -1 on success, else an exit code. */
 static int parse_common(int argc, char **argv, cli_opts *o)
 {
@@ -393,7 +405,7 @@ static int parse_common(int argc, char **argv, cli_opts *o)
     o->cmd = argv[1];
     kire_track_opts_default(&o->track);
     kire_convert_opts_default(&o->conv);
-    int is_convert = !strcmp(argv[1], "convert");
+    int is_convert = !strcmp(argv[1], "convert"), rc;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;
@@ -473,16 +485,8 @@ static int parse_common(int argc, char **argv, cli_opts *o)
                 return usage_error("--smooth needs LO:HI cutoffs in Hz (0 < LO <= HI <= 30), not '%s'", val);
             o->conv.fit.smooth_min_hz = lo;
             o->conv.fit.smooth_max_hz = hi;
-        } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
-            o->force = 1;
-        } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
-            o->quiet = 1;
-        } else if (a[0] == '-' && a[1]) {
-            return usage_error("unknown option %s", a);
-        } else if (!o->input) {
-            o->input = a;
-        } else {
-            return usage_error("unexpected argument '%s'", a);
+        } else if ((rc = parse_tail(a, &o->force, &o->quiet, &o->input)) >= 0) {
+            return rc;
         }
     }
     if (!o->input) return usage_error("%s needs an input file", argv[1]);
@@ -602,6 +606,26 @@ static int ends_with(const char *s, const char *suf)
     return a >= b && !strcasecmp(s + a - b, suf);
 }
 
+/* A line per limb: blocks, time to peak per movement, the path, the fastest frame. */
+static void print_limbs(const kire_emphasis_report *rep, const kire_emphasis_metrics *met)
+{
+    for (int l = 0; l < KIRE_LIMB_COUNT; l++) {
+        const kire_limb_metrics *lm = &met->limb[l];
+        if (!rep->limb[l].found) {
+            fprintf(stderr, "kire: %s: not found (name it with --limbs)\n", kire_limb_names[l]);
+            continue;
+        }
+        char peak[64] = "none (no movement)";
+        if (lm->n_movements > 0 && isfinite(lm->movement_peak_in) && isfinite(lm->movement_peak_out))
+            snprintf(peak, sizeof peak, "%.2f -> %.2f (%d)", lm->movement_peak_in, lm->movement_peak_out, lm->n_movements);
+        fprintf(stderr,
+                "kire: %-10s %3d blocks (%d moving, %d eased to the ceiling), per movement time to peak %s, "
+                "path within %.2f mm (95 %%, max %.2f), fastest %.1f -> %.1f m/s\n",
+                kire_limb_names[l], lm->n_blocks, lm->n_motion_blocks, rep->limb[l].n_limited, peak, lm->p95_path_dev_mm,
+                lm->max_path_dev_mm, lm->peak_speed_in, lm->peak_speed_out);
+    }
+}
+
 /* One line: what the penetration pass found and left. */
 static void print_penetration(const kire_emphasis_report *rep)
 {
@@ -661,16 +685,8 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
             if (!strcmp(val, "cm")) unit = 0.01;
             else if (!strcmp(val, "m")) unit = 1;
             else return usage_error("--units must be cm or m, not '%s'", val);
-        } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
-            force = 1;
-        } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
-            quiet = 1;
-        } else if (a[0] == '-' && a[1]) {
-            return usage_error("unknown option %s", a);
-        } else if (!in) {
-            in = a;
-        } else {
-            return usage_error("unexpected argument '%s'", a);
+        } else if ((er = parse_tail(a, &force, &quiet, &in)) >= 0) {
+            return er;
         }
     }
     if (!in) return usage_error("%s needs an input file", argv[1]);
@@ -746,58 +762,26 @@ measure:;
     }
     if (!st && stats) st = kire_emphasis_write_stats(stats, force, in, &e, &rep, &met, &err);
     if (!st && plot) {
-        /* With a video: thumbnails of the frames where the right hand's blocks start and end. */
+        /* With a video: thumbnails of the frames where the right hand's blocks start. */
         kire_plot_thumb thumbs[10];
         kire_image imgs[10];
-        int nt = 0;
+        int nt = 0, want[10], nw = 0;
         memset(imgs, 0, sizeof imgs);
         const kire_limb_report *rh = &rep.limb[KIRE_LIMB_RIGHT_HAND];
-        if (from_video && rh->found) {
-            kire_video *v;
-            if (kire_video_open(in, &v, &err) == KIRE_OK) {
-                int want[10], nw = 0;
-                for (int k = 0; k < rh->blocks.n_blocks && nw < 10; k++) {
-                    int f = rh->blocks.cp_frame[rh->blocks.block_first[k]];
-                    if (nw == 0 || want[nw - 1] != f) want[nw++] = f;
-                }
-                for (int i = 0; nt < nw; i++) {
-                    const kire_image *fr;
-                    double t;
-                    int got;
-                    if (kire_video_next(v, &fr, &t, &got, &err) || !got) break;
-                    int k = (int)lround((t - fi.start_time) / m.frame_time);
-                    if (k < want[nt]) continue;
-                    if (kire_image_alloc(&imgs[nt], fr->width, fr->height, &err)) break;
-                    for (int r = 0; r < fr->height; r++)
-                        memcpy(imgs[nt].data + (size_t)r * imgs[nt].stride, fr->data + (size_t)r * fr->stride, (size_t)fr->width * 3);
-                    thumbs[nt].frame = want[nt];
-                    thumbs[nt].image = &imgs[nt];
-                    nt++;
-                }
-                kire_video_close(v);
-            }
+        for (int k = 0; from_video && rh->found && k < rh->blocks.n_blocks && nw < 10; k++) {
+            int f = rh->blocks.cp_frame[rh->blocks.block_first[k]];
+            if (nw == 0 || want[nw - 1] != f) want[nw++] = f;
         }
+        kire_error terr; /* thumbnails are a nicety: a clip that will not decode again just has none */
+        if (nw && kire_video_frames_at(in, fi.start_time, m.frame_time, want, nw, imgs, &nt, &terr)) nt = 0;
+        for (int i = 0; i < nt; i++) thumbs[i] = (kire_plot_thumb){want[i], &imgs[i]};
         char title[512];
         snprintf(title, sizeof title, "Kire motion blocks: %.200s  (strength %.2g)", in, e.strength);
         st = kire_plot_blocks(plot, force, title, &rep, &em, thumbs, nt, &err);
         for (int i = 0; i < 10; i++) kire_image_free(&imgs[i]);
     }
     if (!st && !quiet) {
-        for (int l = 0; l < KIRE_LIMB_COUNT; l++) {
-            const kire_limb_metrics *lm = &met.limb[l];
-            if (!rep.limb[l].found) {
-                fprintf(stderr, "kire: %s: not found (name it with --limbs)\n", kire_limb_names[l]);
-                continue;
-            }
-            char peak[64] = "none (no movement)";
-            if (lm->n_movements > 0 && isfinite(lm->movement_peak_in) && isfinite(lm->movement_peak_out))
-                snprintf(peak, sizeof peak, "%.2f -> %.2f (%d)", lm->movement_peak_in, lm->movement_peak_out, lm->n_movements);
-            fprintf(stderr,
-                    "kire: %-10s %3d blocks (%d moving, %d eased to the ceiling), per movement time to peak %s, "
-                    "path within %.2f mm (95 %%, max %.2f), fastest %.1f -> %.1f m/s\n",
-                    kire_limb_names[l], lm->n_blocks, lm->n_motion_blocks, rep.limb[l].n_limited, peak, lm->p95_path_dev_mm,
-                    lm->max_path_dev_mm, lm->peak_speed_in, lm->peak_speed_out);
-        }
+        print_limbs(&rep, &met);
         print_penetration(&rep);
         if (out) fprintf(stderr, "kire: %d frames -> %s\n", em.n_frames, out);
     }
@@ -932,7 +916,7 @@ static int cmd_resample(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL;
     double fps = 0;
-    int force = 0;
+    int force = 0, quiet = 0, rc;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "-o") || !strcmp(a, "--output") || !strcmp(a, "--fps")) {
@@ -940,23 +924,15 @@ static int cmd_resample(int argc, char **argv)
             if (strcmp(a, "--fps")) out = argv[++i];
             else if (!parse_double(argv[++i], &fps) || !(fps >= 1 && fps <= 1000))
                 return usage_error("--fps needs a frame rate from 1 to 1000, not '%s'", val);
-        } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
-            force = 1;
-        } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
-            /* it prints nothing but errors anyway */
-        } else if (a[0] == '-' && a[1]) {
-            return usage_error("unknown option %s", a);
-        } else if (!in) {
-            in = a;
-        } else {
-            return usage_error("unexpected argument '%s'", a);
+        } else if ((rc = parse_tail(a, &force, &quiet, &in)) >= 0) {
+            return rc; /* -q: it prints nothing but errors anyway */
         }
     }
     if (!in) return usage_error("%s needs an input BVH file", argv[1]);
     if (!out) return usage_error("%s needs an output: -o OUT.bvh", argv[1]);
     if (fps <= 0) return usage_error("%s needs the new frame rate: --fps N (for example --fps 30)", argv[1]);
     if (same_file(in, out) || !strcmp(in, out)) return usage_error("the output %s is the input: write the resampled motion to a new file", out);
-    int rc = want_ext("-o", out, ".bvh");
+    rc = want_ext("-o", out, ".bvh");
     if (rc >= 0) return rc;
     kire_error err;
     kire_error_clear(&err);

@@ -249,3 +249,26 @@ kire_status kire_video_seek(kire_video *v, double t, kire_error *err)
     (void)err;
     return KIRE_OK;
 }
+
+kire_status kire_video_frames_at(const char *path, double start_time, double frame_time, const int *frames, int n,
+                                 kire_image *out, int *got, kire_error *err)
+{
+    *got = 0;
+    kire_video *v;
+    kire_status st = kire_video_open(path, &v, err);
+    if (st) return st;
+    while (*got < n) {
+        const kire_image *fr;
+        double t;
+        int have;
+        if ((st = kire_video_next(v, &fr, &t, &have, err)) || !have) break;
+        if (lround((t - start_time) / frame_time) < frames[*got]) continue;
+        kire_image *im = &out[*got];
+        if ((st = kire_image_alloc(im, fr->width, fr->height, err))) break;
+        for (int r = 0; r < fr->height; r++)
+            memcpy(im->data + (size_t)r * im->stride, fr->data + (size_t)r * fr->stride, (size_t)fr->width * 3);
+        (*got)++;
+    }
+    kire_video_close(v);
+    return st;
+}

@@ -95,21 +95,19 @@ void nn_xnn_free(nn_xnn *x)
         }                                                                                    \
     } while (0)
 
-/* How many CPUs the rest of the machine keeps busy: the larger of the
- * 1-minute load average and the processes runnable right now (Linux's
- * /proc/loadavg, less this one). */
+/* How many CPUs the rest of the machine keeps busy right now: the processes
+ * runnable (Linux's /proc/loadavg), less this one. Not the load averages:
+ * they lag a minute behind a machine that has just gone quiet. */
 static double other_load(void)
 {
-    double avg = 0, now = 0;
+    double now = 0;
     FILE *f = fopen("/proc/loadavg", "r");
     if (f) {
         int running = 0, total = 0;
-        if (fscanf(f, "%lf %*f %*f %d/%d", &avg, &running, &total) == 3) now = running - 1;
+        if (fscanf(f, "%*f %*f %*f %d/%d", &running, &total) == 2) now = running - 1;
         fclose(f);
-    } else if (getloadavg(&avg, 1) != 1) {
-        avg = 0;
     }
-    return fmax(avg, now);
+    return now;
 }
 
 kire_status nn_xnn_create(const kire_nn_model *m, int threads, float **buf, unsigned char *own, nn_xnn **out,

@@ -12,7 +12,7 @@ APT_PKGS=(cmake make gcc pkg-config ca-certificates
           libavformat-dev libavcodec-dev libswscale-dev libavutil-dev ffmpeg
           libxnnpack-dev libpthreadpool-dev libcmocka-dev libcairo2-dev time valgrind)
 command -v npm >/dev/null 2>&1 || APT_PKGS+=(nodejs npm)
-[[ "${1:-}" == "--tests" ]] && APT_PKGS+=(chromium)
+[[ "${1:-}" == "--tests" ]] && APT_PKGS+=(chromium parallel python3)
 
 missing=()
 for p in "${APT_PKGS[@]}"; do

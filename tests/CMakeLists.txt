@@ -50,3 +50,5 @@ add_test(NAME mmd_player COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mmd_player_test.sh 
 set_tests_properties(mmd_player PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME vmd_js COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vmd_js_test.sh $<TARGET_FILE:kire_cli> ${KIRE_SHARED_DATA})
 set_tests_properties(vmd_js PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME batch COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.sh $<TARGET_FILE:kire_cli>)
+set_tests_properties(batch PROPERTIES SKIP_RETURN_CODE 77)

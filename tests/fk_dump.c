@@ -4,7 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "kire/bvh.h"
+#include "kire.h"
 
 int main(int argc, char **argv)
 {
@@ -21,7 +21,7 @@ int main(int argc, char **argv)
     const int J = m.skel.n_joints;
     float *wp = malloc((size_t)m.n_frames * J * 3 * sizeof(float));
     if (!wp) return 1;
-    kire_motion_fk(&m, wp, NULL);
+    if (kire_motion_fk(&m, wp, NULL)) return 1;
     for (int a = 2; a < argc; a++) {
         int f = atoi(argv[a]);
         if (f < 0 || f >= m.n_frames) continue;

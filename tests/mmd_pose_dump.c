@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "kire/mmd.h"
+#include "kire.h"
 
 int main(int argc, char **argv)
 {

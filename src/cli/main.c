@@ -14,19 +14,15 @@
 #include <math.h>
 #include <strings.h>
 
-#include "kire/bvh.h"
-#include "kire/convert.h"
-#include "kire/landmarks.h"
-#include "kire/render.h"
-#include "kire/score.h"
-#include "kire/video.h"
+#include "kire.h"
 
-#define KIRE_VERSION "0.1.0"
 
-#include "kire/io.h"
+
 
 /* Set once a command's outputs are in place: a signal after that only stops. */
 static volatile sig_atomic_t g_outputs_placed = 0;
+/* kire batch: the clips finished before a signal stay. */
+static volatile sig_atomic_t g_batch_mode = 0;
 
 /* SIGINT / SIGTERM: at any stage, remove every temporary output and stop
  * (exit 130, README "Exit codes"). Only async-signal-safe calls. */
@@ -35,7 +31,11 @@ static void on_signal(int sig)
     (void)sig;
     kire_atomic_discard_all();
     static const char msg[] = "\nkire: interrupted; nothing was written\n";
-    if (!g_outputs_placed) {
+    static const char msg_batch[] = "\nkire: interrupted; the clip under way was not written (rerun to finish the list)\n";
+    if (g_batch_mode) {
+        ssize_t r = write(2, msg_batch, sizeof msg_batch - 1);
+        (void)r;
+    } else if (!g_outputs_placed) {
         ssize_t r = write(2, msg, sizeof msg - 1);
         (void)r;
     }
@@ -200,45 +200,8 @@ static void print_help(void)
            "  --stats OUT.json, --plot OUT.png  (emphasize, blocks) numbers and pictures\n"
            "  -q, --quiet           no progress bar or summary\n"
            "  -h, --help, --version\n",
-           KIRE_VERSION);
+           kire_version());
 }
-
-/* kire COMMAND --help: the command's usage line, then the options it takes. */
-static void print_command_help(const char *cmd)
-{
-    static const struct {
-        const char *cmd, *usage, *takes;
-    } u[] = {
-        {"convert", "kire convert INPUT -o OUT.bvh|OUT.vmd [options]",
-         "-o, --force, -q, video options, convert options, MikuMikuDance options, emphasis options"},
-        {"emphasize", "kire emphasize IN.bvh|IN.vmd -o OUT.bvh|OUT.vmd [--pmx MODEL] [--stats OUT.json] [--plot OUT.png]",
-         "-o, --force, -q, emphasis options, --units, --pmx, --keys"},
-        {"blocks", "kire blocks INPUT [--pmx MODEL] [--plot OUT.png] [--stats OUT.json]",
-         "--force, -q, video options (for a video INPUT), emphasis options, --pmx"},
-        {"resample", "kire resample IN.bvh -o OUT.bvh --fps N", "-o, --fps, --force"},
-        {"landmarks", "kire landmarks INPUT -o OUT.json [options]", "-o, --force, -q, video options"},
-        {"score", "kire score --truth T.json (--bvh B.bvh | --landmarks L.json)", "(prints one JSON object)"},
-        {"render-demo",
-         "kire render-demo -o OUT.mp4 [--truth T.json] [--truth-bvh T.bvh] [--seconds S] [--size WxH] [--camera-angle DEG] "
-         "[--motion IN.bvh [--motion-start S]]",
-         "-o, --force"},
-    };
-    for (size_t i = 0; i < sizeof u / sizeof u[0]; i++)
-        if (!strcmp(cmd, u[i].cmd)) {
-            printf("usage: %s\ntakes: %s (each explained by kire --help)\n", u[i].usage, u[i].takes);
-            return;
-        }
-    print_help();
-}
-
-typedef struct cli_opts {
-    const char *cmd;
-    const char *stats, *plot;
-    const char *input, *output, *models;
-    kire_track_opts track;
-    kire_convert_opts conv;
-    int force, quiet;
-} cli_opts;
 
 static int parse_double(const char *s, double *out)
 {
@@ -250,293 +213,266 @@ static int parse_double(const char *s, double *out)
     return 1;
 }
 
-/* Emphasis options shared by convert, emphasize and blocks. Returns 1 if a[i]
- * was one (advancing *i past its value), 0 if not, or an exit code + 100. */
-static int parse_emphasis(int argc, char **argv, int *i, kire_emphasis_opts *e, int *on)
+/* ---- one table-driven parser for every command ----
+ * Pipeline settings come from the library's table (kire_convert_opts_set:
+ * the same words a binding or a settings file uses); the CLI's own options
+ * (outputs, inputs of score and render-demo) from cli_table below. */
+
+enum {
+    C_LANDMARKS = 1 << 0, C_CONVERT = 1 << 1, C_BATCH = 1 << 2, C_BLOCKS = 1 << 3, C_EMPHASIZE = 1 << 4,
+    C_SCORE = 1 << 5, C_RENDER = 1 << 6, C_RESAMPLE = 1 << 7, C_ALL = 0xff
+};
+
+static const struct {
+    const char *name;
+    unsigned bit;
+} commands[] = {{"landmarks", C_LANDMARKS}, {"convert", C_CONVERT}, {"batch", C_BATCH}, {"blocks", C_BLOCKS},
+                {"emphasize", C_EMPHASIZE}, {"score", C_SCORE}, {"render-demo", C_RENDER}, {"resample", C_RESAMPLE}};
+
+static unsigned command_bit(const char *cmd)
 {
-    const char *a = argv[*i], *val = *i + 1 < argc ? argv[*i + 1] : NULL;
-    double d;
-    static const char *const num_opts[] = {"--strength", "--emphasis", "--hold", "--cartoon", "--step", "--spacing", "--still",
-                                           "--ceiling", "--max-hand-speed", "--max-foot-speed", NULL};
-    int is_num = 0;
-    for (int k = 0; num_opts[k]; k++) is_num |= !strcmp(a, num_opts[k]);
-    if (is_num) {
-        if (!val) return 100 + usage_error("option %s needs a value", a);
-        if (!parse_double(val, &d)) return 100 + usage_error("option needs a number, not '%s'", val);
-        (*i)++;
-        if (!strcmp(a, "--strength") || !strcmp(a, "--emphasis")) {
-            if (d < 0 || d > 3) return 100 + usage_error("--strength must be between 0 and 3, not '%s'", val);
-            e->strength = d;
-        } else if (!strcmp(a, "--hold")) {
-            if (d < 0 || d > 4) return 100 + usage_error("--hold must be between 0 and 4, not '%s'", val);
-            e->hold = d;
-        } else if (!strcmp(a, "--cartoon")) {
-            if (d < 0 || d > 10) return 100 + usage_error("--cartoon must be between 0 and 10, not '%s'", val);
-            e->cartoon = d;
-        } else if (!strcmp(a, "--step")) {
-            if (d != 1 && d != 2 && d != 3) return 100 + usage_error("--step must be 1, 2 (on twos) or 3 (on threes), not '%s'", val);
-            e->step = (int)d;
-        } else if (!strcmp(a, "--ceiling")) {
-            if (!(d == 0 || (d >= 1 && d <= 10)))
-                return 100 + usage_error("--ceiling is 0 (off) or 1..10 times the input's peak speed, not '%s'", val);
-            e->ceiling = d;
-        } else if (!strcmp(a, "--max-hand-speed") || !strcmp(a, "--max-foot-speed")) {
-            if (!(d > 0 && d <= 100)) return 100 + usage_error("speed limits are in m/s (0..100), not '%s'", val);
-            if (a[6] == 'h') e->hand_max_mps = d;
-            else e->foot_max_mps = d;
-        } else if (!strcmp(a, "--spacing")) {
-            if (d <= 0 || d > 1) return 100 + usage_error("--spacing is a fraction of the limb length (0..1), not '%s'", val);
-            e->blocks.spacing = d;
-        } else {
-            if (d <= 0 || d > 5) return 100 + usage_error("--still needs seconds (0..5), not '%s'", val);
-            e->blocks.still_seconds = d;
-        }
-        *on = 1;
-        return 1;
-    }
-    if (!strcmp(a, "--segmentation")) {
-        if (!val) return 100 + usage_error("option %s needs a value", a);
-        if (!strcmp(val, "beats")) e->blocks.segmentation = KIRE_SEG_BEATS;
-        else if (!strcmp(val, "seed")) e->blocks.segmentation = KIRE_SEG_SEED;
-        else return 100 + usage_error("--segmentation must be beats or seed, not '%s'", val);
-        (*i)++;
-        *on = 1;
-        return 1;
-    }
-    if (!strcmp(a, "--preset")) {
-        if (!val) return 100 + usage_error("option %s needs a value", a);
-        kire_error err;
-        kire_emphasis_opts keep = *e; /* a preset sets strength, holds, cartoon and steps only */
-        if (kire_emphasis_preset(val, e, &err)) return 100 + fail(&err);
-        e->blocks = keep.blocks;
-        e->ceiling = keep.ceiling;
-        e->hand_max_mps = keep.hand_max_mps;
-        e->foot_max_mps = keep.foot_max_mps;
-        e->limbs = keep.limbs;
-        e->limb_mask = keep.limb_mask;
-        e->penetration = keep.penetration;
-        e->body = keep.body;
-        e->pen = keep.pen;
-        (*i)++;
-        *on = 1;
-        return 1;
-    }
-    if (!strcmp(a, "--no-penetration")) {
-        e->penetration = 0;
-        return 1;
-    }
-    if (!strcmp(a, "--body")) {
-        if (!val) return 100 + usage_error("option %s needs a value", a);
-        if (!strcmp(val, "average")) e->body.build = KIRE_BODY_AVERAGE;
-        else if (!strcmp(val, "slim")) e->body.build = KIRE_BODY_SLIM;
-        else if (!strcmp(val, "broad")) e->body.build = KIRE_BODY_BROAD;
-        else if (ends_with(val, ".json")) {
-            kire_error err;
-            if (kire_collision_opts_load(val, &e->body, &err)) return 100 + fail(&err);
-        } else return 100 + usage_error("--body must be slim, average, broad or a FILE.json of part radii, not '%s'", val);
-        (*i)++;
-        return 1;
-    }
-    if (!strcmp(a, "--limbs")) {
-        if (!val) return 100 + usage_error("option %s needs a value", a);
-        e->limbs = val;
-        (*i)++;
-        return 1;
-    }
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (!strcmp(commands[i].name, cmd)) return commands[i].bit;
     return 0;
 }
 
-/* Options of the video stages, the same for every command that reads a
- * video (landmarks, convert, blocks). Returns as parse_emphasis. */
-static int parse_track(int argc, char **argv, int *i, kire_track_opts *t)
+typedef struct cli_opts {
+    const char *cmd;
+    unsigned bit;                  /* C_* of cmd */
+    const char *input, *output;
+    const char *stats, *plot;      /* emphasize, blocks */
+    const char *truth, *bvh_in, *landmarks_in; /* score */
+    kire_demo_clip_opts demo;      /* render-demo */
+    int seconds_given;
+    double resample_fps;           /* resample */
+    kire_convert_opts conv;        /* every pipeline setting */
+    int force, quiet;
+} cli_opts;
+
+typedef enum cli_id {
+    O_OUTPUT, O_FORCE, O_QUIET, O_STATS, O_PLOT, O_TRUTH, O_BVH, O_LM_IN, O_MOTION, O_MOTION_START, O_TRUTH_BVH,
+    O_CAMERA_ANGLE, O_SECONDS, O_SIZE, O_RESAMPLE_FPS
+} cli_id;
+
+static const struct cli_opt {
+    const char *name, *alias, *value; /* value NULL: a switch */
+    unsigned cmds;
+    cli_id id;
+    const char *help;
+} cli_table[] = {
+    {"--output", "-o", "PATH", C_ALL & ~(C_BLOCKS | C_SCORE), O_OUTPUT, "output file (batch: an existing folder)"},
+    {"--force", "-f", NULL, C_ALL & ~C_SCORE, O_FORCE, "overwrite an existing output (regular files only)"},
+    {"--quiet", "-q", NULL, C_ALL, O_QUIET, "no progress bar or summary"},
+    {"--stats", NULL, "OUT.json", C_EMPHASIZE | C_BLOCKS, O_STATS, "the blocks and timing as numbers"},
+    {"--plot", NULL, "OUT.png", C_EMPHASIZE | C_BLOCKS, O_PLOT, "the blocks and timing as a picture"},
+    {"--truth", NULL, "T.json", C_SCORE | C_RENDER, O_TRUTH, "score: the truth; render-demo: write it"},
+    {"--bvh", NULL, "B.bvh", C_SCORE, O_BVH, "the motion to score"},
+    {"--landmarks", NULL, "L.json", C_SCORE, O_LM_IN, "the landmarks to score"},
+    {"--motion", NULL, "IN.bvh", C_RENDER, O_MOTION, "play this BVH instead of the demo motion"},
+    {"--motion-start", NULL, "S", C_RENDER, O_MOTION_START, "seconds into --motion to start from"},
+    {"--truth-bvh", NULL, "T.bvh", C_RENDER, O_TRUTH_BVH, "write the true motion as BVH"},
+    {"--camera-angle", NULL, "DEG", C_RENDER, O_CAMERA_ANGLE, "camera turned this far around the figure"},
+    {"--seconds", NULL, "S", C_RENDER, O_SECONDS, "length of the clip"},
+    {"--size", NULL, "WxH", C_RENDER, O_SIZE, "frame size"},
+    {"--fps", NULL, "N", C_RESAMPLE, O_RESAMPLE_FPS, "the new frame rate"},
+};
+
+/* Which commands take a library setting: by its group, with a few exceptions. */
+static unsigned setting_cmds(const kire_convert_option *s)
 {
-    const char *a = argv[*i], *val = *i + 1 < argc ? argv[*i + 1] : NULL;
-    static const char *const with_value[] = {"--model", "--start", "--end", "--timestep", "--models", "--threads", "--backend", NULL};
-    if (!strcmp(a, "--static")) {
-        t->pose.static_image_mode = 1;
-        return 1;
+    if (!strcmp(s->name, "units")) return C_CONVERT | C_BATCH | C_EMPHASIZE;
+    if (!strcmp(s->name, "pmx")) return C_CONVERT | C_BATCH | C_EMPHASIZE | C_BLOCKS;
+    if (!strcmp(s->name, "keys")) return C_CONVERT | C_BATCH | C_EMPHASIZE;
+    switch (s->group) {
+    case KIRE_OPTS_TRACK: return C_LANDMARKS | C_CONVERT | C_BATCH | C_BLOCKS;
+    case KIRE_OPTS_OUTPUT: return C_CONVERT;
+    case KIRE_OPTS_EMPHASIS: return C_CONVERT | C_BATCH | C_EMPHASIZE | C_BLOCKS;
+    default: return C_CONVERT | C_BATCH;
     }
-    int known = 0;
-    for (int k = 0; with_value[k]; k++) known |= !strcmp(a, with_value[k]);
-    if (!known) return 0;
-    if (!val) return 100 + usage_error("option %s needs a value", a);
-    (*i)++;
-    double d;
-    if (!strcmp(a, "--model")) {
-        if (!strcmp(val, "lite")) t->pose.model = KIRE_POSE_LITE;
-        else if (!strcmp(val, "full")) t->pose.model = KIRE_POSE_FULL;
-        else if (!strcmp(val, "heavy")) t->pose.model = KIRE_POSE_HEAVY;
-        else return 100 + usage_error("--model must be lite, full or heavy, not '%s'", val);
-    } else if (!strcmp(a, "--start") || !strcmp(a, "--end") || !strcmp(a, "--timestep")) {
-        if (!parse_double(val, &d) || d < 0 || d > 1e6) return 100 + usage_error("bad time value '%s' (seconds, 0 or more)", val);
-        if (!strcmp(a, "--start")) t->start = d;
-        else if (!strcmp(a, "--end")) t->end = d;
-        else t->fixed_timestep = d / 1000.0;
-    } else if (!strcmp(a, "--models")) {
-        t->pose.model_dir = val;
-    } else if (!strcmp(a, "--threads")) {
-        if (!parse_double(val, &d) || d < 1 || d > 256 || d != floor(d)) return 100 + usage_error("--threads needs a whole number 1..256, not '%s'", val);
-        t->pose.threads = (int)d;
-    } else {
-        if (!strcmp(val, "auto")) t->pose.backend = KIRE_NN_AUTO;
-        else if (!strcmp(val, "xnnpack")) t->pose.backend = KIRE_NN_XNNPACK;
-        else if (!strcmp(val, "reference")) t->pose.backend = KIRE_NN_REFERENCE;
-        else return 100 + usage_error("--backend must be auto, xnnpack or reference, not '%s'", val);
-    }
-    return 1;
 }
 
-/* What every command's parser ends with: --force, --quiet, an unknown
- * option, the input. Returns -1 when a was taken, else an exit code. */
-static int parse_tail(const char *a, int *force, int *quiet, const char **in)
+static const struct cli_opt *cli_find(const char *a, unsigned bit)
 {
-    if (!strcmp(a, "--force") || !strcmp(a, "-f")) *force = 1;
-    else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) *quiet = 1;
-    else if (a[0] == '-' && a[1]) return usage_error("unknown option %s", a);
-    else if (!*in) *in = a;
-    else return usage_error("unexpected argument '%s'", a);
+    for (size_t i = 0; i < sizeof cli_table / sizeof cli_table[0]; i++)
+        if ((cli_table[i].cmds & bit) && (!strcmp(a, cli_table[i].name) || (cli_table[i].alias && !strcmp(a, cli_table[i].alias))))
+            return &cli_table[i];
+    return NULL;
+}
+
+/* A number for a CLI option, or -1 after a usage error. */
+static int cli_number(const char *val, double lo, double hi, const char *msg, double *out)
+{
+    if (parse_double(val, out) && *out >= lo && *out <= hi) return 1;
+    usage_error(msg, val);
     return -1;
 }
 
-/* Returns -1 on success, else an exit code. */
-static int parse_common(int argc, char **argv, cli_opts *o)
+/* Sets a CLI option. Returns -1 when taken, else an exit code. */
+static int cli_set(cli_opts *o, cli_id id, const char *val)
+{
+    double d;
+    int w, h;
+    switch (id) {
+    case O_OUTPUT: o->output = val; break;
+    case O_FORCE: o->force = o->demo.overwrite = 1; break;
+    case O_QUIET: o->quiet = 1; break;
+    case O_STATS: o->stats = val; break;
+    case O_PLOT: o->plot = val; break;
+    case O_TRUTH: o->truth = o->demo.truth_json = val; break;
+    case O_BVH: o->bvh_in = val; break;
+    case O_LM_IN: o->landmarks_in = val; break;
+    case O_MOTION: o->demo.motion_bvh = val; break;
+    case O_TRUTH_BVH: o->demo.truth_bvh = val; break;
+    case O_MOTION_START:
+        if (cli_number(val, 0, 36000, "--motion-start needs seconds (0 or more), not '%s'", &d) < 0) return 2;
+        o->demo.motion_start = d;
+        break;
+    case O_CAMERA_ANGLE:
+        if (cli_number(val, -90, 90, "--camera-angle needs -90..90 degrees, not '%s'", &d) < 0) return 2;
+        o->demo.camera_angle_deg = d;
+        break;
+    case O_SECONDS:
+        if (cli_number(val, 1e-9, 600, "--seconds needs 0..600, not '%s'", &d) < 0) return 2;
+        o->demo.seconds = d;
+        o->seconds_given = 1;
+        break;
+    case O_SIZE:
+        if (sscanf(val, "%dx%d", &w, &h) != 2 || w < 64 || h < 64 || w > 3840 || h > 2160)
+            return usage_error("--size needs WxH between 64x64 and 3840x2160, not '%s'", val);
+        o->demo.width = w;
+        o->demo.height = h;
+        break;
+    case O_RESAMPLE_FPS:
+        if (cli_number(val, 1, 1000, "--fps needs a frame rate from 1 to 1000, not '%s'", &d) < 0) return 2;
+        o->resample_fps = d;
+        break;
+    }
+    return -1;
+}
+
+/* A library setting the command does not take: say what it is for. */
+static int not_for_command(const cli_opts *o, const char *a, const kire_convert_option *s)
+{
+    if (o->bit == C_EMPHASIZE && s->group == KIRE_OPTS_TRACK) {
+        fprintf(stderr, "kire: %s is for a video's pose tracking; emphasize reads BVH and VMD motion "
+                        "(for a video: kire convert or kire blocks)\n", a);
+        return kire_status_exit_code(KIRE_ERR_ARG);
+    }
+    fprintf(stderr, "kire: %s is not an option of kire %s (see 'kire %s --help')\n", a, o->cmd, o->cmd);
+    return kire_status_exit_code(KIRE_ERR_ARG);
+}
+
+/* One option at argv[*i] (its value after it). Returns -1 when taken, else an exit code. */
+static int parse_option(int argc, char **argv, int *i, cli_opts *o)
+{
+    const char *a = argv[*i], *val = *i + 1 < argc ? argv[*i + 1] : NULL;
+    const struct cli_opt *c = cli_find(a, o->bit);
+    const kire_convert_option *s = c || strncmp(a, "--", 2) ? NULL : kire_convert_option_find(a + 2);
+    const char *need = c ? c->value : s ? s->value : NULL;
+    if (!c && !s) return usage_error("unknown option %s", a);
+    if (s && !(setting_cmds(s) & o->bit)) return not_for_command(o, a, s);
+    if (need && !val) return usage_error("option %s needs a value", a);
+    if (need) (*i)++;
+    if (c) return cli_set(o, c->id, need ? val : NULL);
+    kire_error err;
+    if (kire_convert_opts_set(&o->conv, s->name, need ? val : NULL, &err))
+        return err.code == KIRE_ERR_ARG ? usage_error("%s", err.msg) : fail(&err);
+    return -1;
+}
+
+/* Parses argv[2..] for command argv[1]. Returns -1 on success, else an exit code. */
+static int parse_args(int argc, char **argv, cli_opts *o)
 {
     memset(o, 0, sizeof *o);
     o->cmd = argv[1];
-    kire_track_opts_default(&o->track);
+    o->bit = command_bit(argv[1]);
     kire_convert_opts_default(&o->conv);
-    int is_convert = !strcmp(argv[1], "convert"), rc;
+    if (o->bit == C_EMPHASIZE) o->conv.bvh_unit = 0; /* emphasize writes the input's units unless told */
+    kire_demo_clip_opts_default(&o->demo);
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
-        const char *val = i + 1 < argc ? argv[i + 1] : NULL;
-#define NEED_VAL                                                     \
-    do {                                                             \
-        if (!val) return usage_error("option %s needs a value", a); \
-        i++;                                                         \
-    } while (0)
-        int er = is_convert ? parse_emphasis(argc, argv, &i, &o->conv.emphasis, &o->conv.emphasize) : 0;
-        if (!er) er = parse_track(argc, argv, &i, &o->track);
-        if (er >= 100) return er - 100;
-        if (er == 1) continue;
-        if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-            NEED_VAL;
-            o->output = val;
-        } else if (is_convert && !strcmp(a, "--overlay")) {
-            NEED_VAL;
-            o->conv.overlay_out = val;
-        } else if (is_convert && !strcmp(a, "--landmarks")) {
-            NEED_VAL;
-            o->conv.landmarks_out = val;
-        } else if (is_convert && !strcmp(a, "--fov")) {
-            NEED_VAL;
-            double d;
-            if (!parse_double(val, &d) || d < 10 || d > 170) return usage_error("--fov needs degrees between 10 and 170, not '%s'", val);
-            o->conv.fit.fov_deg = d;
-        } else if (is_convert && !strcmp(a, "--fps")) {
-            NEED_VAL;
-            double d;
-            if (!parse_double(val, &d) || d < 1 || d > 240) return usage_error("--fps needs 1..240, not '%s'", val);
-            o->conv.fit.fps = d;
-        } else if (is_convert && !strcmp(a, "--units")) {
-            NEED_VAL;
-            if (!strcmp(val, "cm")) o->conv.bvh_unit = 0.01;
-            else if (!strcmp(val, "m")) o->conv.bvh_unit = 1.0;
-            else return usage_error("--units must be cm or m, not '%s'", val);
-        } else if (is_convert && !strcmp(a, "--format")) {
-            NEED_VAL;
-            if (!strcmp(val, "bvh")) o->conv.format = KIRE_FORMAT_BVH;
-            else if (!strcmp(val, "vmd")) o->conv.format = KIRE_FORMAT_VMD;
-            else return usage_error("--format must be bvh or vmd, not '%s'", val);
-        } else if (is_convert && !strcmp(a, "--pmx")) {
-            NEED_VAL;
-            o->conv.mmd_model = val;
-        } else if (is_convert && !strcmp(a, "--mmd-scale")) {
-            NEED_VAL;
-            double d;
-            if (!parse_double(val, &d) || !(d > 0.001 && d < 10)) return usage_error("--mmd-scale needs metres per MMD unit (e.g. 0.08), not '%s'", val);
-            o->conv.mmd.scale = d;
-        } else if (is_convert && !strcmp(a, "--fk-legs")) {
-            o->conv.mmd.fk_legs = 1;
-        } else if (is_convert && !strcmp(a, "--keys")) {
-            NEED_VAL;
-            if (!strcmp(val, "every")) o->conv.vmd_keys = KIRE_VMD_KEYS_EVERY_FRAME;
-            else if (!strcmp(val, "blocks")) o->conv.vmd_keys = KIRE_VMD_KEYS_BLOCKS;
-            else return usage_error("--keys must be every (a key every frame) or blocks (at the control points), not '%s'", val);
-        } else if (is_convert && !strcmp(a, "--in-place")) {
-            o->conv.in_place = 1;
-        } else if (is_convert && !strcmp(a, "--per-frame")) {
-            o->conv.fit.solver = KIRE_FIT_PER_FRAME;
-        } else if (is_convert && !strcmp(a, "--trim")) {
-            o->conv.fit.trim = 1;
-        } else if (is_convert && !strcmp(a, "--no-contacts")) {
-            o->conv.fit.contacts = 0;
-        } else if (is_convert && !strcmp(a, "--no-upright")) {
-            o->conv.fit.upright = 0;
-        } else if (is_convert && !strcmp(a, "--reproj-weight")) {
-            NEED_VAL;
-            double d;
-            if (!parse_double(val, &d) || !(d >= 0 && d <= 1)) return usage_error("--reproj-weight needs 0..1, not '%s'", val);
-            o->conv.fit.reproj_weight = d;
-        } else if (is_convert && !strcmp(a, "--smooth")) {
-            NEED_VAL;
-            double lo, hi;
-            char tail;
-            if (sscanf(val, "%lf:%lf%c", &lo, &hi, &tail) != 2 || !(lo > 0 && hi >= lo && hi <= 30))
-                return usage_error("--smooth needs LO:HI cutoffs in Hz (0 < LO <= HI <= 30), not '%s'", val);
-            o->conv.fit.smooth_min_hz = lo;
-            o->conv.fit.smooth_max_hz = hi;
-        } else if ((rc = parse_tail(a, &o->force, &o->quiet, &o->input)) >= 0) {
-            return rc;
+        int rc;
+        if (a[0] == '-' && a[1]) {
+            if ((rc = parse_option(argc, argv, &i, o)) >= 0) return rc;
+        } else if (!o->input && !(o->bit & (C_SCORE | C_RENDER))) {
+            o->input = a;
+        } else {
+            return usage_error("unexpected argument '%s'", a);
         }
     }
-    if (!o->input) return usage_error("%s needs an input file", argv[1]);
-    if (!o->output) return usage_error("%s needs an output: -o OUT", argv[1]);
     return -1;
 }
 
-typedef struct landmarks_job {
-    kire_landmarks_writer writer;
-    int opened;
-    const char *output, *input;
-    const char *model;
-    int force;
-} landmarks_job;
-
-static kire_status write_frame(void *user, const kire_track_frame *f, kire_error *err)
+/* kire COMMAND --help: the command's usage line, then the options it takes. */
+static void print_command_help(const char *cmd)
 {
-    landmarks_job *job = user;
-    if (!job->opened) {
-        kire_landmarks_meta meta = {job->input, f->image->width, f->image->height, f->video->fps, job->model};
-        kire_status st = kire_landmarks_writer_open(&job->writer, job->output, &meta, job->force, err);
-        if (st) return st;
-        job->opened = 1;
+    static const struct {
+        const char *cmd, *usage, *takes;
+    } u[] = {
+        {"convert", "kire convert INPUT -o OUT.bvh|OUT.vmd [options]", "video (or a BVH) to character motion"},
+        {"batch", "kire batch LIST|- -o DIR [options]", "every clip of LIST (a path a line) to DIR/NAME.bvh, one JSON line each"},
+        {"emphasize", "kire emphasize IN.bvh|IN.vmd -o OUT.bvh|OUT.vmd [--pmx MODEL] [--stats OUT.json] [--plot OUT.png]",
+         "kire emphasis on any BVH or MMD motion"},
+        {"blocks", "kire blocks INPUT [--pmx MODEL] [--plot OUT.png] [--stats OUT.json]", "motion blocks of a BVH, VMD or video"},
+        {"resample", "kire resample IN.bvh -o OUT.bvh --fps N", "the same motion at another frame rate"},
+        {"landmarks", "kire landmarks INPUT -o OUT.json [options]", "3D body landmarks per frame"},
+        {"score", "kire score --truth T.json (--bvh B.bvh | --landmarks L.json)", "errors against ground truth (one JSON object)"},
+        {"render-demo",
+         "kire render-demo -o OUT.mp4 [--truth T.json] [--truth-bvh T.bvh] [--seconds S] [--size WxH] [--camera-angle DEG] "
+         "[--motion IN.bvh [--motion-start S]]",
+         "render Kire's built-in demo clip"},
+    };
+    unsigned bit = command_bit(cmd);
+    for (size_t i = 0; i < sizeof u / sizeof u[0]; i++) {
+        if (strcmp(cmd, u[i].cmd)) continue;
+        printf("usage: %s\n  %s\noptions:\n", u[i].usage, u[i].takes);
+        for (size_t k = 0; k < sizeof cli_table / sizeof cli_table[0]; k++)
+            if (cli_table[k].cmds & bit) {
+                char left[96];
+                snprintf(left, sizeof left, "%s%s%s %s", cli_table[k].alias ? cli_table[k].alias : "",
+                         cli_table[k].alias ? ", " : "", cli_table[k].name, cli_table[k].value ? cli_table[k].value : "");
+                printf("  %-34s %s\n", left, cli_table[k].help);
+            }
+        const kire_convert_option *s;
+        for (int k = 0; (s = kire_convert_option_at(k)); k++)
+            if (setting_cmds(s) & bit) {
+                char left[96];
+                snprintf(left, sizeof left, "--%s %s", s->name, s->value ? s->value : "");
+                printf("  %-34s %s\n", left, s->help);
+            }
+        return;
     }
-    return kire_landmarks_writer_frame(&job->writer, f->t, f->result, err);
+    print_help();
+}
+
+/* "needs an input" / "needs an output" checks most commands share. */
+static int need_io(const cli_opts *o, int need_output)
+{
+    if (!o->input) return usage_error("%s needs an input file", o->cmd);
+    if (need_output && !o->output) return usage_error("%s needs an output: -o OUT", o->cmd);
+    return -1;
 }
 
 static int cmd_landmarks(int argc, char **argv)
 {
     cli_opts o;
-    int rc = parse_common(argc, argv, &o);
-    if (rc >= 0) return rc;
+    int rc = parse_args(argc, argv, &o);
+    if (rc >= 0 || (rc = need_io(&o, 1)) >= 0) return rc;
     kire_error err;
     kire_error_clear(&err);
     /* Refuse early: a bad output path should not cost a whole video's work. */
     const char *outs[1] = {o.output};
     if ((rc = outputs_collide(o.input, outs, 1)) >= 0 || (rc = want_ext("-o", o.output, ".json")) >= 0) return rc;
     if (kire_output_check(o.output, o.force, &err)) return fail(&err);
-    landmarks_job job = {.output = o.output, .input = o.input, .model = kire_pose_model_name(o.track.pose.model),
-                         .force = o.force};
     progress_state ps = {!o.quiet && isatty(2), -1};
-    o.track.progress = progress_cb;
-    o.track.progress_user = &ps;
-    o.track.on_frame = write_frame;
-    o.track.frame_user = &job;
+    kire_track_opts track = o.conv.track;
+    track.progress = progress_cb;
+    track.progress_user = &ps;
+    track.landmarks_out = o.output;
+    track.overwrite = o.force;
     kire_track_summary sum;
-    kire_status st = kire_track_video(o.input, &o.track, NULL, &sum, &err);
+    kire_status st = kire_track_video(o.input, &track, NULL, &sum, &err);
     if (ps.show) fputc('\n', stderr);
-    if (!st && job.opened) st = kire_landmarks_writer_commit(&job.writer, &err);
-    else if (job.opened) kire_landmarks_writer_abort(&job.writer);
     if (st) return fail(&err);
     if (!o.quiet)
         fprintf(stderr, "kire: %lld frames, person found in %lld, %.1f fps -> %s\n", (long long)sum.frames,
@@ -547,12 +483,11 @@ static int cmd_landmarks(int argc, char **argv)
 static int cmd_convert(int argc, char **argv)
 {
     cli_opts o;
-    int rc = parse_common(argc, argv, &o);
-    if (rc >= 0) return rc;
+    int rc = parse_args(argc, argv, &o);
+    if (rc >= 0 || (rc = need_io(&o, 1)) >= 0) return rc;
     kire_error err;
     kire_error_clear(&err);
     progress_state ps = {!o.quiet && isatty(2), -1};
-    o.conv.track = o.track;
     o.conv.track.progress = progress_cb;
     o.conv.track.progress_user = &ps;
     o.conv.overwrite = o.force;
@@ -642,57 +577,16 @@ static void print_penetration(const kire_emphasis_report *rep)
 /* kire emphasize IN.bvh -o OUT.bvh and kire blocks INPUT: options after the command. */
 static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
 {
-    kire_emphasis_opts e;
-    kire_emphasis_opts_default(&e);
-    kire_track_opts track;
-    kire_track_opts_default(&track);
-    kire_fit_opts fit;
-    kire_fit_opts_default(&fit);
-    const char *in = NULL, *out = NULL, *stats = NULL, *plot = NULL, *pmx = NULL;
-    int force = 0, quiet = 0, on = 0, keys_blocks = 0;
-    double unit = 0;
-    for (int i = 2; i < argc; i++) {
-        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
-        int er = parse_emphasis(argc, argv, &i, &e, &on);
-        if (!er) {
-            kire_track_opts probe = track;
-            int at = i;
-            er = parse_track(argc, argv, &i, is_blocks ? &track : &probe);
-            if (er == 1 && !is_blocks) {
-                fprintf(stderr, "kire: %s is for a video's pose tracking; emphasize reads BVH and VMD motion "
-                                "(for a video: kire convert or kire blocks)\n", argv[at]);
-                return kire_status_exit_code(KIRE_ERR_ARG);
-            }
-        }
-        if (er >= 100) return er - 100;
-        if (er == 1) continue;
-        if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && !is_blocks) {
-            if (!val) return usage_error("option %s needs a value", a);
-            out = argv[++i];
-        } else if (!strcmp(a, "--stats") || !strcmp(a, "--plot")) {
-            if (!val) return usage_error("option %s needs a value", a);
-            if (!strcmp(a, "--stats")) stats = argv[++i];
-            else plot = argv[++i];
-        } else if (!strcmp(a, "--pmx") && val) {
-            pmx = argv[++i];
-        } else if (!strcmp(a, "--keys") && val) {
-            i++;
-            if (!strcmp(val, "every")) keys_blocks = 0;
-            else if (!strcmp(val, "blocks")) keys_blocks = 1;
-            else return usage_error("--keys must be every (a key every frame) or blocks (at the control points), not '%s'", val);
-        } else if (!strcmp(a, "--units") && val && !is_blocks) {
-            i++;
-            if (!strcmp(val, "cm")) unit = 0.01;
-            else if (!strcmp(val, "m")) unit = 1;
-            else return usage_error("--units must be cm or m, not '%s'", val);
-        } else if ((er = parse_tail(a, &force, &quiet, &in)) >= 0) {
-            return er;
-        }
-    }
-    if (!in) return usage_error("%s needs an input file", argv[1]);
-    if (!is_blocks && !out) return usage_error("%s needs an output: -o OUT.bvh", argv[1]);
-    if (is_blocks && !stats && !plot) return usage_error("%s needs --plot OUT.png and/or --stats OUT.json", argv[1]);
-    (void)on;
+    cli_opts o;
+    int rc = parse_args(argc, argv, &o);
+    if (rc >= 0 || (rc = need_io(&o, !is_blocks)) >= 0) return rc;
+    if (is_blocks && !o.stats && !o.plot) return usage_error("%s needs --plot OUT.png and/or --stats OUT.json", argv[1]);
+    kire_emphasis_opts e = o.conv.emphasis;
+    kire_track_opts track = o.conv.track;
+    kire_fit_opts fit = o.conv.fit;
+    const char *in = o.input, *out = o.output, *stats = o.stats, *plot = o.plot, *pmx = o.conv.mmd_model;
+    int force = o.force, quiet = o.quiet, keys_blocks = o.conv.vmd_keys == KIRE_VMD_KEYS_BLOCKS;
+    double unit = o.conv.bvh_unit;
     kire_error err;
     kire_error_clear(&err);
     if ((out && kire_output_check(out, force, &err)) || (stats && kire_output_check(stats, force, &err)) ||
@@ -794,16 +688,10 @@ measure:;
 
 static int cmd_score(int argc, char **argv)
 {
-    const char *truth = NULL, *bvh = NULL, *lm = NULL;
-    for (int i = 2; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) continue; /* the figures go to stdout regardless */
-        if (i + 1 >= argc) return usage_error("option %s needs a value", a);
-        if (!strcmp(a, "--truth")) truth = argv[++i];
-        else if (!strcmp(a, "--bvh")) bvh = argv[++i];
-        else if (!strcmp(a, "--landmarks")) lm = argv[++i];
-        else return usage_error("score: unexpected argument '%s'", a);
-    }
+    cli_opts o;
+    int rc = parse_args(argc, argv, &o);
+    if (rc >= 0) return rc;
+    const char *truth = o.truth, *bvh = o.bvh_in, *lm = o.landmarks_in; /* -q: the figures go to stdout regardless */
     if (!bvh && !lm) return usage_error("%s needs --bvh B.bvh or --landmarks L.json (and --truth T.json)", argv[1]);
     kire_error err;
     kire_track3d gt, pr;
@@ -837,49 +725,15 @@ static int cmd_score(int argc, char **argv)
 
 static int cmd_render_demo(int argc, char **argv)
 {
-    kire_demo_clip_opts o;
-    kire_demo_clip_opts_default(&o);
-    const char *out = NULL;
-    int seconds_given = 0;
-    for (int i = 2; i < argc; i++) {
-        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
-        double d;
-        if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && val) {
-            out = argv[++i];
-        } else if (!strcmp(a, "--motion") && val) {
-            o.motion_bvh = argv[++i];
-        } else if (!strcmp(a, "--motion-start") && val) {
-            if (!parse_double(argv[++i], &d) || !(d >= 0 && d <= 36000))
-                return usage_error("--motion-start needs seconds (0 or more), not '%s'", argv[i]);
-            o.motion_start = d;
-        } else if (!strcmp(a, "--truth") && val) {
-            o.truth_json = argv[++i];
-        } else if (!strcmp(a, "--truth-bvh") && val) {
-            o.truth_bvh = argv[++i];
-        } else if (!strcmp(a, "--camera-angle") && val) {
-            if (!parse_double(argv[++i], &d) || d < -90 || d > 90) return usage_error("--camera-angle needs -90..90 degrees, not '%s'", argv[i]);
-            o.camera_angle_deg = d;
-        } else if (!strcmp(a, "--seconds") && val) {
-            if (!parse_double(argv[++i], &d) || !(d > 0 && d <= 600)) return usage_error("--seconds needs 0..600, not '%s'", argv[i]);
-            o.seconds = d;
-            seconds_given = 1;
-        } else if (!strcmp(a, "--size") && val) {
-            int w, h;
-            if (sscanf(argv[++i], "%dx%d", &w, &h) != 2 || w < 64 || h < 64 || w > 3840 || h > 2160)
-                return usage_error("--size needs WxH between 64x64 and 3840x2160, not '%s'", argv[i]);
-            o.width = w;
-            o.height = h;
-        } else if (!strcmp(a, "--force") || !strcmp(a, "-f")) {
-            o.overwrite = 1;
-        } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
-            /* it prints nothing but errors anyway */
-        } else {
-            return usage_error("render-demo: unexpected argument '%s'", a);
-        }
-    }
+    cli_opts c;
+    int rc = parse_args(argc, argv, &c);
+    if (rc >= 0) return rc;
+    kire_demo_clip_opts o = c.demo;
+    const char *out = c.output;
+    int seconds_given = c.seconds_given;
     if (!out) return usage_error("%s needs an output: -o OUT.mp4", argv[1]);
     const char *outs[3] = {out, o.truth_json, o.truth_bvh};
-    int rc = outputs_collide(o.motion_bvh, outs, 3);
+    rc = outputs_collide(o.motion_bvh, outs, 3);
     if (rc < 0) rc = want_ext("--truth", o.truth_json, ".json");
     if (rc < 0) rc = want_ext("--truth-bvh", o.truth_bvh, ".bvh");
     if (rc >= 0) return rc;
@@ -914,22 +768,12 @@ static int outputs_collide(const char *input, const char *const *outs, int n)
 /* kire resample IN.bvh -o OUT.bvh --fps N */
 static int cmd_resample(int argc, char **argv)
 {
-    const char *in = NULL, *out = NULL;
-    double fps = 0;
-    int force = 0, quiet = 0, rc;
-    for (int i = 2; i < argc; i++) {
-        const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "-o") || !strcmp(a, "--output") || !strcmp(a, "--fps")) {
-            if (!val) return usage_error("option %s needs a value", a);
-            if (strcmp(a, "--fps")) out = argv[++i];
-            else if (!parse_double(argv[++i], &fps) || !(fps >= 1 && fps <= 1000))
-                return usage_error("--fps needs a frame rate from 1 to 1000, not '%s'", val);
-        } else if ((rc = parse_tail(a, &force, &quiet, &in)) >= 0) {
-            return rc; /* -q: it prints nothing but errors anyway */
-        }
-    }
-    if (!in) return usage_error("%s needs an input BVH file", argv[1]);
-    if (!out) return usage_error("%s needs an output: -o OUT.bvh", argv[1]);
+    cli_opts o;
+    int rc = parse_args(argc, argv, &o);
+    if (rc >= 0 || (rc = need_io(&o, 1)) >= 0) return rc;
+    const char *in = o.input, *out = o.output;
+    double fps = o.resample_fps;
+    int force = o.force;
     if (fps <= 0) return usage_error("%s needs the new frame rate: --fps N (for example --fps 30)", argv[1]);
     if (same_file(in, out) || !strcmp(in, out)) return usage_error("the output %s is the input: write the resampled motion to a new file", out);
     rc = want_ext("-o", out, ".bvh");
@@ -948,6 +792,120 @@ static int cmd_resample(int argc, char **argv)
     return st ? fail(&err) : 0;
 }
 
+/* ---- kire batch: many clips, one motion each, resumable ---- */
+
+/* s as a JSON string body (quotes, backslashes and control bytes escaped). */
+static void json_string(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *c = (const unsigned char *)s; *c; c++) {
+        if (*c == '"' || *c == '\\') fprintf(f, "\\%c", *c);
+        else if (*c < 0x20) fprintf(f, "\\u%04x", *c);
+        else fputc(*c, f);
+    }
+    fputc('"', f);
+}
+
+/* DIR/NAME.EXT for a clip: its file name with the extension replaced. */
+static int batch_output(const char *dir, const char *clip, const char *ext, char *out, size_t cap)
+{
+    const char *base = strrchr(clip, '/');
+    base = base ? base + 1 : clip;
+    const char *dot = strrchr(base, '.');
+    int n = dot && dot != base ? (int)(dot - base) : (int)strlen(base);
+    return snprintf(out, cap, "%s/%.*s%s", dir, n, base, ext) < (int)cap && n > 0;
+}
+
+/* One clip: converted (its outputs placed at once), skipped when done before, or an error line. */
+static int batch_clip(const cli_opts *o, const char *clip, const char *ext, int seen_twice)
+{
+    char out[4096];
+    kire_error err;
+    kire_error_clear(&err);
+    kire_status st = KIRE_OK;
+    int done_before = 0;
+    kire_convert_summary sum;
+    memset(&sum, 0, sizeof sum);
+    if (!batch_output(o->output, clip, ext, out, sizeof out))
+        st = kire_error_set(&err, KIRE_ERR_ARG, "cannot name an output for '%s'", clip);
+    else if (seen_twice)
+        st = kire_error_set(&err, KIRE_ERR_ARG, "%s is also the output of an earlier clip of the list: rename one of them", out);
+    else if (access(out, F_OK) == 0 && !o->force)
+        done_before = 1;
+    else {
+        kire_convert_opts c = o->conv;
+        c.overwrite = o->force;
+        kire_output_batch_begin();
+        st = kire_convert(clip, out, &c, &sum, &err);
+        if (!st) st = kire_output_batch_commit(&err);
+        else kire_output_batch_abort();
+        if (st == KIRE_ERR_EXISTS && !o->force) { /* another worker placed it first */
+            st = KIRE_OK;
+            done_before = 1;
+        }
+    }
+    printf("{\"input\":");
+    json_string(stdout, clip);
+    printf(",\"output\":");
+    json_string(stdout, out);
+    if (st) {
+        printf(",\"status\":\"error\",\"exit\":%d,\"error\":", kire_status_exit_code(st));
+        json_string(stdout, err.msg);
+    } else if (done_before) {
+        printf(",\"status\":\"skipped\"");
+    } else {
+        printf(",\"status\":\"done\",\"frames\":%d,\"fps\":%.6g,\"frames_with_person\":%lld,\"reprojection_px\":%.2f,"
+               "\"seconds\":%.2f", sum.out_frames, sum.fps, (long long)sum.track.frames_with_person, sum.reproj_px, sum.seconds);
+    }
+    printf("}\n");
+    fflush(stdout);
+    if (st && !o->quiet) fprintf(stderr, "kire: %s\n", err.msg);
+    return st ? kire_status_exit_code(st) : 0;
+}
+
+static int cmd_batch(int argc, char **argv)
+{
+    cli_opts o;
+    int rc = parse_args(argc, argv, &o);
+    if (rc >= 0 || (rc = need_io(&o, 1)) >= 0) return rc;
+    if (o.conv.overlay_out || o.conv.landmarks_out)
+        return usage_error("%s: batch writes one motion per clip; --overlay and --landmarks are for kire convert", "batch");
+    struct stat sb;
+    if (stat(o.output, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        return usage_error("-o %s must be an existing folder: create it first (mkdir -p)", o.output);
+    FILE *list = !strcmp(o.input, "-") ? stdin : fopen(o.input, "r");
+    if (!list) {
+        fprintf(stderr, "kire: cannot read the list %s: %s (one video path a line)\n", o.input, strerror(errno));
+        return kire_status_exit_code(KIRE_ERR_IO);
+    }
+    const char *ext = o.conv.format == KIRE_FORMAT_VMD ? ".vmd" : ".bvh";
+    char line[4096];
+    char **outs = NULL;
+    int n_outs = 0, worst = 0;
+    while (fgets(line, sizeof line, list)) {
+        size_t n = strcspn(line, "\r\n");
+        line[n] = '\0';
+        const char *clip = line;
+        while (*clip == ' ' || *clip == '\t') clip++;
+        if (!*clip || *clip == '#') continue;
+        /* Two clips of one list with the same output name: the second is an error, not a skip. */
+        char name[4096];
+        int twice = 0;
+        if (batch_output("", clip, ext, name, sizeof name)) {
+            for (int i = 0; i < n_outs && !twice; i++) twice = !strcmp(outs[i], name);
+            char **grown = realloc(outs, (size_t)(n_outs + 1) * sizeof *outs);
+            if (grown && (grown[n_outs] = strdup(name))) n_outs++;
+            if (grown) outs = grown;
+        }
+        int r = batch_clip(&o, clip, ext, twice);
+        if (r && !worst) worst = r;
+    }
+    for (int i = 0; i < n_outs; i++) free(outs[i]);
+    free(outs);
+    if (list != stdin) fclose(list);
+    return worst;
+}
+
 static int run_command(int argc, char **argv)
 {
     if (!strcmp(argv[1], "landmarks")) return cmd_landmarks(argc, argv);
@@ -957,12 +915,14 @@ static int run_command(int argc, char **argv)
     if (!strcmp(argv[1], "score")) return cmd_score(argc, argv);
     if (!strcmp(argv[1], "blocks")) return cmd_emphasize_or_blocks(argc, argv, 1);
     if (!strcmp(argv[1], "resample")) return cmd_resample(argc, argv);
+    if (!strcmp(argv[1], "batch")) return cmd_batch(argc, argv);
     return usage_error("unknown command '%s'", argv[1]);
 }
 
 int main(int argc, char **argv)
 {
     install_signals();
+    kire_quiet_backend_logs(); /* FFmpeg's own messages would interleave with Kire's one-line errors */
     if (argc < 2 || !strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
         print_help();
         return argc < 2 ? 2 : 0;
@@ -973,10 +933,15 @@ int main(int argc, char **argv)
             return 0;
         }
     if (!strcmp(argv[1], "--version")) {
-        printf("kire %s\n", KIRE_VERSION);
+        printf("kire %s\n", kire_version());
         return 0;
     }
-    /* Every output of a command is placed together at its end, or none is. */
+    /* kire batch places each clip's outputs as the clip finishes (resumable). */
+    if (!strcmp(argv[1], "batch")) {
+        g_batch_mode = 1;
+        return run_command(argc, argv);
+    }
+    /* Every output of any other command is placed together at its end, or none is. */
     kire_output_batch_begin();
     int rc = run_command(argc, argv);
     kire_error err;

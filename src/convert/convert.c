@@ -24,31 +24,6 @@ void kire_convert_opts_default(kire_convert_opts *o)
 }
 
 
-typedef struct frame_sink {
-    kire_landmarks_writer writer;
-    int opened;
-    const char *path, *input, *model;
-    int overwrite;
-    kire_frame_fn chained;
-    void *chained_user;
-} frame_sink;
-
-static kire_status sink_frame(void *user, const kire_track_frame *f, kire_error *err)
-{
-    frame_sink *s = user;
-    if (s->path) {
-        if (!s->opened) {
-            kire_landmarks_meta meta = {s->input, f->image->width, f->image->height, f->video->fps, s->model};
-            kire_status st = kire_landmarks_writer_open(&s->writer, s->path, &meta, s->overwrite, err);
-            if (st) return st;
-            s->opened = 1;
-        }
-        kire_status st = kire_landmarks_writer_frame(&s->writer, f->t, f->result, err);
-        if (st) return st;
-    }
-    return s->chained ? s->chained(s->chained_user, f, err) : KIRE_OK;
-}
-
 void kire_draw_skeleton(kire_image *img, const kire_motion *m, const float *wp, const float *ep, int k,
                         const kire_fit_info *fit)
 {
@@ -336,14 +311,13 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     kire_atomic_file bvh;
     memset(&bvh, 0, sizeof bvh);
     kire_video_writer *overlay = NULL;
-    int batch = 0;
-    frame_sink sink = {.path = o.landmarks_out, .input = input, .model = kire_pose_model_name(o.track.pose.model),
-                       .overwrite = o.overwrite, .chained = o.track.on_frame, .chained_user = o.track.frame_user};
+    /* Every output goes into one batch: placed together at the end, or none. */
+    kire_output_batch_begin();
     kire_track_opts to = o.track;
     /* The whole-clip solve smooths without lag: the tracker's one-euro filter would only blunt fast moves. */
     if (o.fit.solver == KIRE_FIT_CLIP) to.pose.smooth_landmarks = 0;
-    to.on_frame = sink_frame;
-    to.frame_user = &sink;
+    to.landmarks_out = o.landmarks_out;
+    to.overwrite = o.overwrite;
     if ((st = kire_track_video(input, &to, &lm, &s.track, err))) goto fail;
     if ((st = kire_fit_motion(&lm, &o.fit, &m, &s.fit, err))) {
         if (st == KIRE_ERR_NO_PERSON) kire_error_prefix(err, "%s", input);
@@ -364,21 +338,13 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     if (have_rep) kire_emphasis_report_free(&rep);
     if (st) goto fail;
     /* Everything succeeded: commit the outputs, all of them or none. */
-    kire_output_batch_begin();
-    batch = 1;
     if ((st = kire_atomic_commit(&bvh, err))) goto fail;
-    if (sink.opened && (st = kire_landmarks_writer_commit(&sink.writer, err))) {
-        sink.opened = 0;
-        goto fail;
-    }
-    sink.opened = 0;
     if (overlay) {
         st = kire_video_writer_close(overlay, err);
         overlay = NULL;
         if (st) goto fail;
     }
-    batch = 0;
-    if ((st = kire_output_batch_commit(err))) goto fail;
+    if ((st = kire_output_batch_commit(err))) goto fail_placed;
     s.out_frames = m.n_frames;
     s.fps = 1.0 / m.frame_time;
     s.seconds = kire_clock_seconds() - t_start;
@@ -389,9 +355,9 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     return KIRE_OK;
 fail:
     kire_atomic_abort(&bvh);
-    if (sink.opened) kire_landmarks_writer_abort(&sink.writer);
     kire_video_writer_abort(overlay);
-    if (batch) kire_output_batch_abort();
+    kire_output_batch_abort();
+fail_placed:
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
     if (have_model) kire_mmd_model_free(&model);

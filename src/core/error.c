@@ -73,3 +73,5 @@ void kire_error_clear(kire_error *err)
         err->msg[0] = '\0';
     }
 }
+
+const char *kire_version(void) { return KIRE_VERSION_STRING; }

@@ -69,7 +69,6 @@ kire_status kire_video_open(const char *path, kire_video **out, kire_error *err)
         return kire_error_set(err, KIRE_ERR_IO, "%s is a folder, not a video file (give the path of a video)", path);
     if (sb.st_size == 0)
         return kire_error_set(err, KIRE_ERR_FORMAT, "%s is empty (0 bytes): give a video or image file", path);
-    av_log_set_level(AV_LOG_QUIET);
     kire_video *v = calloc(1, sizeof *v);
     if (!v) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     snprintf(v->path, sizeof v->path, "%s", path);
@@ -272,3 +271,5 @@ kire_status kire_video_frames_at(const char *path, double start_time, double fra
     kire_video_close(v);
     return st;
 }
+
+void kire_quiet_backend_logs(void) { av_log_set_level(AV_LOG_QUIET); }

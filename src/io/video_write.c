@@ -61,7 +61,6 @@ kire_status kire_video_writer_open(const char *path, int width, int height, doub
         return kire_error_set(err, KIRE_ERR_ARG, "cannot encode %dx%d video at %g fps", width, height, fps);
     kire_status st = kire_video_writer_check(path, err);
     if (st) return st;
-    av_log_set_level(AV_LOG_QUIET);
     kire_video_writer *w = calloc(1, sizeof *w);
     if (!w) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     st = kire_atomic_open(&w->af, path, overwrite, err);

@@ -105,11 +105,11 @@ kire_status kire_motion_copy(kire_motion *d, const kire_motion *s, kire_error *e
     return KIRE_OK;
 }
 
-void kire_motion_fk(const kire_motion *m, float *wp, float *wr_out)
+kire_status kire_motion_fk(const kire_motion *m, float *wp, float *wr_out)
 {
     const int J = m->skel.n_joints, F = m->n_frames;
     float *wr = wr_out ? wr_out : malloc((size_t)(F ? F : 1) * (size_t)J * 4 * sizeof(float));
-    if (!wr) return;
+    if (!wr) return KIRE_ERR_NOMEM;
     /* Joint loop outside, frame loop inside: parents are finished before children. */
     for (int j = 0; j < J; j++) {
         int p = m->skel.parent[j];
@@ -131,6 +131,7 @@ void kire_motion_fk(const kire_motion *m, float *wp, float *wr_out)
         }
     }
     if (!wr_out) free(wr);
+    return KIRE_OK;
 }
 
 void kire_motion_fk_ends(const kire_motion *m, const float *wp, const float *wr, float *ep)

@@ -414,7 +414,7 @@ kire_status kire_nn_model_load(const char *path, kire_nn_model **out, kire_error
     *out = NULL;
     FILE *f = fopen(path, "rb");
     if (!f)
-        return kire_error_set(err, KIRE_ERR_IO, "cannot open model %s: %s (run 'make setup' to install the models)",
+        return kire_error_set(err, KIRE_ERR_IO, "cannot open model %s: %s (run 'make setup', or set KIRE_MODEL_DIR to the folder holding the .tflite models)",
                               path, strerror(errno));
     uint8_t *data = NULL;
     size_t size = 0;

@@ -13,10 +13,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#ifndef KIRE_MODEL_DIR_DEFAULT
-#define KIRE_MODEL_DIR_DEFAULT "models"
-#endif
-
 struct kire_pose {
     kire_pose_opts opts;
     char model_dir[1024];
@@ -62,11 +58,6 @@ const char *kire_pose_model_name(kire_pose_model_kind k)
     }
 }
 
-const char *kire_default_model_dir(void)
-{
-    const char *env = getenv("KIRE_MODEL_DIR");
-    return env && *env ? env : KIRE_MODEL_DIR_DEFAULT;
-}
 
 
 void kire_pose_free(kire_pose *p)

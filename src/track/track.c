@@ -28,11 +28,18 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
         return kire_error_set(err, KIRE_ERR_ARG, "--end (%.3f s) must be after --start (%.3f s)", o.end, o.start);
     kire_video *v = NULL;
     kire_pose *pose = NULL;
+    kire_landmarks_writer json;
+    int json_open = 0;
     kire_status st = kire_video_open(path, &v, err);
     if (st) return st;
     const kire_video_info *info = kire_video_get_info(v);
     if (info->is_image) o.pose.static_image_mode = 1;
     if ((st = kire_pose_create(&o.pose, &pose, err))) goto done;
+    if (o.landmarks_out) {
+        kire_landmarks_meta meta = {path, info->width, info->height, info->fps, kire_pose_model_name(o.pose.model)};
+        if ((st = kire_landmarks_writer_open(&json, o.landmarks_out, &meta, o.overwrite, err))) goto done;
+        json_open = 1;
+    }
     s.width = info->width;
     s.height = info->height;
     s.fps = info->fps;
@@ -68,6 +75,7 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
             s.frames_with_person++;
         }
         if (lm && (st = kire_landmarks_append(lm, t, &r, err))) goto done;
+        if (json_open && (st = kire_landmarks_writer_frame(&json, t, &r, err))) goto done;
         if (o.on_frame) {
             kire_track_frame tf_ = {s.frames, t, frame, &r, info};
             if ((st = o.on_frame(o.frame_user, &tf_, err))) goto done;
@@ -91,7 +99,12 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
     else if (s.frames == 0)
         st = kire_error_set(err, KIRE_ERR_FORMAT, "%s has no decodable frames%s (is it damaged?)", path,
                             o.start > 0 || o.end > 0 ? " in the chosen --start/--end range" : "");
+    if (!st && json_open) {
+        json_open = 0;
+        st = kire_landmarks_writer_commit(&json, err);
+    }
 done:
+    if (json_open) kire_landmarks_writer_abort(&json);
     kire_pose_free(pose);
     kire_video_close(v);
     if (sum) *sum = s;

@@ -2,6 +2,8 @@
 #ifndef KIRE_CLOCK_H
 #define KIRE_CLOCK_H
 
+#include "kire.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif

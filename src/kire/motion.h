@@ -18,6 +18,8 @@
 #ifndef KIRE_MOTION_H
 #define KIRE_MOTION_H
 
+#include "kire.h"
+
 #include <stdint.h>
 
 #include "kire/error.h"
@@ -26,53 +28,7 @@
 extern "C" {
 #endif
 
-#define KIRE_NAME_MAX 64
-
-/* BVH channel codes. */
-enum { KIRE_CH_XPOS = 0, KIRE_CH_YPOS, KIRE_CH_ZPOS, KIRE_CH_XROT, KIRE_CH_YROT, KIRE_CH_ZROT };
-
-typedef struct kire_skeleton {
-    int n_joints;
-    char (*name)[KIRE_NAME_MAX];
-    int *parent;                 /* [J] */
-    float (*offset)[3];          /* [J] rest offset from the parent, metres */
-    uint8_t *has_end;            /* [J] joint has an End Site */
-    float (*end_offset)[3];      /* [J] End Site offset, metres */
-    uint8_t *n_channels;         /* [J] number of BVH channels (0..6) */
-    uint8_t (*channel)[6];       /* [J] channel codes in file order */
-} kire_skeleton;
-
-typedef struct kire_motion {
-    kire_skeleton skel;
-    int n_frames;
-    double frame_time;           /* seconds per frame */
-    double file_unit;            /* metres per unit of the file it came from (1 if made by Kire) */
-    float *local_pos;            /* [F][J][3] metres */
-    float *local_rot;            /* [F][J][4] */
-} kire_motion;
-
-/* ---- skeletons ---- */
-kire_status kire_skeleton_alloc(kire_skeleton *s, int n_joints, kire_error *err);
-void kire_skeleton_free(kire_skeleton *s);
 kire_status kire_skeleton_copy(kire_skeleton *dst, const kire_skeleton *src, kire_error *err);
-int kire_skeleton_find(const kire_skeleton *s, const char *name);
-
-/* ---- motions ---- */
-/* Allocates frames with rest local positions and identity rotations. */
-kire_status kire_motion_alloc(kire_motion *m, const kire_skeleton *skel, int n_frames, double frame_time,
-                              kire_error *err);
-void kire_motion_free(kire_motion *m);
-kire_status kire_motion_copy(kire_motion *dst, const kire_motion *src, kire_error *err);
-/* The same motion at another frame rate: output frame k is the input at
- * time k / fps (positions linear, rotations slerped between the two nearest
- * input frames), over the input's duration. */
-kire_status kire_motion_resample(const kire_motion *in, double fps, kire_motion *out, kire_error *err);
-
-/* Forward kinematics: world positions [F][J][3] and, if world_rot is
- * non-NULL, world rotations [F][J][4]. Caller allocates. */
-void kire_motion_fk(const kire_motion *m, float *world_pos, float *world_rot);
-/* World positions of End Sites [F][J][3] (zeros for joints without one). */
-void kire_motion_fk_ends(const kire_motion *m, const float *world_pos, const float *world_rot, float *end_pos);
 
 /* Two-bone IK at frame k of m for the chain root -> mid -> end (mid the
  * child of root, end of mid): the end reaches target (world, metres; clamped

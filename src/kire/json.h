@@ -5,6 +5,8 @@
 #ifndef KIRE_JSON_H
 #define KIRE_JSON_H
 
+#include "kire.h"
+
 #include <stddef.h>
 
 #include "kire/error.h"

@@ -8,6 +8,8 @@
 #ifndef KIRE_IMAGE_H
 #define KIRE_IMAGE_H
 
+#include "kire.h"
+
 #include <stddef.h>
 #include <stdint.h>
 
@@ -17,14 +19,7 @@
 extern "C" {
 #endif
 
-typedef struct kire_image {
-    int width, height;
-    int stride;        /* bytes per row, >= 3 * width */
-    uint8_t *data;
-} kire_image;
-
 kire_status kire_image_alloc(kire_image *img, int width, int height, kire_error *err);
-void kire_image_free(kire_image *img);
 
 /* Rotates src clockwise by degrees (0, 90, 180 or 270) into dst (allocated). */
 kire_status kire_image_rotate(const kire_image *src, int degrees_cw, kire_image *dst, kire_error *err);

@@ -6,6 +6,8 @@
 #ifndef KIRE_VIDEO_H
 #define KIRE_VIDEO_H
 
+#include "kire.h"
+
 #include <stdint.h>
 
 #include "kire/error.h"
@@ -14,17 +16,6 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-typedef struct kire_video_info {
-    int width, height;       /* of the frames as returned (after rotation) */
-    int rotation;            /* degrees clockwise applied to the stored frames */
-    double fps;              /* average frame rate (frames per second) */
-    double duration;         /* seconds, 0 if unknown */
-    int64_t frame_estimate;  /* expected number of frames, 0 if unknown */
-    int is_image;            /* a still image (one frame) */
-    char codec[32];
-    char container[32];
-} kire_video_info;
 
 typedef struct kire_video kire_video;
 
@@ -36,13 +27,6 @@ const kire_video_info *kire_video_get_info(const kire_video *v);
  * image owned by v (valid until the next call), *t is its presentation time
  * in seconds from the stream start; at the end *got is 0. */
 kire_status kire_video_next(kire_video *v, const kire_image **frame, double *t, int *got, kire_error *err);
-/* Copies of the video's pictures at a motion's frames: frames[0..n) are
- * motion frame indices, ascending, on the timeline start_time + k *
- * frame_time (seconds; kire_fit_info's start_time); out[i] gets the first
- * picture at or after frame i (allocated; kire_image_free each). *got: how
- * many were found (the clip may end first). */
-kire_status kire_video_frames_at(const char *path, double start_time, double frame_time, const int *frames, int n,
-                                 kire_image *out, int *got, kire_error *err);
 
 /* Skips to the first frame at or after t seconds (decoding from the
  * preceding keyframe). */

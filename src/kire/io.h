@@ -15,6 +15,8 @@
 #ifndef KIRE_IO_H
 #define KIRE_IO_H
 
+#include "kire.h"
+
 #include <stdio.h>
 
 #include "kire/error.h"
@@ -41,28 +43,12 @@ kire_status kire_atomic_open(kire_atomic_file *af, const char *path, int overwri
 kire_status kire_atomic_commit(kire_atomic_file *af, kire_error *err);
 /* Removes the temporary file; safe to call twice or after commit. */
 void kire_atomic_abort(kire_atomic_file *af);
-/* Checks only (no file created): the same rules as kire_atomic_open. */
-kire_status kire_output_check(const char *path, int overwrite, kire_error *err);
-
-/* Batches: begin, write and commit each output as usual, then
- * kire_output_batch_commit moves them all into place (SIGINT and SIGTERM
- * held off meanwhile); if one cannot be placed, those already placed that
- * were new are removed again and the rest discarded. kire_output_batch_abort
- * discards them all. Batches nest (only the outermost commit moves files)
- * and belong to the calling thread. */
-void kire_output_batch_begin(void);
-kire_status kire_output_batch_commit(kire_error *err);
-void kire_output_batch_abort(void);
 
 /* Reads a whole input file into *data (NUL-terminated, free() it), *len
  * bytes. Refused with a one-line message naming what (e.g. "BVH"): a
  * folder, a pipe or a device (nothing is read from them), an empty file,
  * one larger than max_bytes (before reading it). */
 kire_status kire_file_read(const char *path, size_t max_bytes, const char *what, char **data, size_t *len, kire_error *err);
-
-/* Removes every temporary output file of the process. Async-signal-safe:
- * for a signal handler that then calls _exit. */
-void kire_atomic_discard_all(void);
 
 #ifdef __cplusplus
 }

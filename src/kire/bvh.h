@@ -11,6 +11,8 @@
 #ifndef KIRE_BVH_H
 #define KIRE_BVH_H
 
+#include "kire.h"
+
 #include <stddef.h>
 #include <stdio.h>
 
@@ -20,21 +22,6 @@
 extern "C" {
 #endif
 
-typedef struct kire_bvh_read_opts {
-    double unit;   /* metres per file unit; 0 = guess from the skeleton's size (README) */
-} kire_bvh_read_opts;
-
-typedef struct kire_bvh_write_opts {
-    double unit;   /* metres per file unit; 0 = the motion's file_unit */
-    int overwrite; /* replace an existing file */
-} kire_bvh_write_opts;
-
-kire_status kire_bvh_read(const char *path, const kire_bvh_read_opts *opts, kire_motion *out, kire_error *err);
-/* Parses text[0..len); name is used in messages. */
-kire_status kire_bvh_parse(const char *text, size_t len, const char *name, const kire_bvh_read_opts *opts,
-                           kire_motion *out, kire_error *err);
-kire_status kire_bvh_write(const char *path, const kire_motion *m, const kire_bvh_write_opts *opts,
-                           kire_error *err);
 /* Writes to an open stream (used by kire_bvh_write). */
 kire_status kire_bvh_write_stream(FILE *f, const kire_motion *m, double unit, kire_error *err);
 

@@ -21,25 +21,13 @@
 #ifndef KIRE_BODY_H
 #define KIRE_BODY_H
 
+#include "kire.h"
+
 #include "kire/blocks.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-typedef enum kire_body_part {
-    KIRE_PART_HEAD = 0, KIRE_PART_NECK, KIRE_PART_CHEST, KIRE_PART_ABDOMEN, KIRE_PART_PELVIS,
-    KIRE_PART_L_UPPERARM, KIRE_PART_L_FOREARM, KIRE_PART_L_HAND,
-    KIRE_PART_R_UPPERARM, KIRE_PART_R_FOREARM, KIRE_PART_R_HAND,
-    KIRE_PART_L_THIGH, KIRE_PART_L_SHIN, KIRE_PART_L_FOOT,
-    KIRE_PART_R_THIGH, KIRE_PART_R_SHIN, KIRE_PART_R_FOOT,
-    KIRE_PART_FLOOR,
-    KIRE_PART_COUNT
-} kire_body_part;
-
-extern const char *const kire_body_part_names[KIRE_PART_COUNT]; /* "head", ..., "floor" */
-
-typedef enum kire_body_build { KIRE_BODY_AVERAGE = 0, KIRE_BODY_SLIM, KIRE_BODY_BROAD } kire_body_build;
 
 /* A part's capsule: a segment between points of the skeleton, per frame
  * (which points: kire_collision_segment), and its radius. */
@@ -68,51 +56,11 @@ typedef struct kire_collision_body {
 int kire_collision_segment(const kire_collision_body *b, const kire_skeleton *s, const float *wp, const float *wr, int f, int part,
                       double p0[3], double p1[3]);
 
-typedef struct kire_collision_opts {
-    kire_body_build build;    /* radii: average (default), slim (x0.85), broad (x1.2) */
-    double radius_scale;      /* times the build's radii (default 1) */
-    const char *limbs;        /* limb override (kire_limbs_find), NULL = by name */
-    double floor_y;           /* NaN (default): the lowest foot point of the reference motion */
-    float radius_m[KIRE_PART_COUNT]; /* > 0: this part's radius in metres, instead of the build's
-                                        (e.g. a PMX model's rigid bodies: kire_mmd_body_radii) */
-} kire_collision_opts;
-
-void kire_collision_opts_default(kire_collision_opts *o);
-/* Radii from a small JSON file: {"head": 0.1, "chest": 0.12, ...} (part
- * names as kire_body_part_names, metres; parts not named keep the build's).
- * An unknown name or a radius outside 0.5-50 cm is refused, naming it. */
-kire_status kire_collision_opts_load(const char *path, kire_collision_opts *o, kire_error *err);
 /* The collision body of m's skeleton, sized from its bones (proportions of
  * character rigs: docs in src/body/body.c); ref (NULL = m) gives the floor. */
 kire_status kire_collision_body_make(const kire_motion *m, const kire_motion *ref, const kire_collision_opts *o, kire_collision_body *b,
                            kire_error *err);
 
-/* One stretch of frames where a limb part is in a body part (or the floor). */
-typedef struct kire_penetration {
-    int limb_part, body_part;     /* kire_body_part */
-    int first, last;              /* frames, inclusive */
-    float max_depth_m;
-    int contact;                  /* 1: within allow_m, an intended contact */
-} kire_penetration;
-
-typedef struct kire_penetration_opts {
-    double allow_m;           /* deepest contact left alone (default 0.01) */
-    double clearance_m;       /* a pushed-out part ends this far off the surface (default 0.002) */
-    double ease_s;            /* the correction eases in and out over this (default 0.1) */
-} kire_penetration_opts;
-
-typedef struct kire_penetration_report {
-    int frames;
-    int frames_in_before, frames_in_after;    /* frames with a penetration deeper than allow_m */
-    double max_depth_before_m, max_depth_after_m;
-    int frames_changed;                       /* frames the correction touched */
-    kire_penetration *before;                 /* the stretches found, before resolution */
-    int n_before;
-    kire_penetration *after;                  /* what is left after it (depth > allow_m), normally none */
-    int n_after;
-} kire_penetration_report;
-
-void kire_penetration_opts_default(kire_penetration_opts *o);
 /* Finds the stretches of m (per frame, forward kinematics of m). The caller
  * frees *out (free()). frames_in counts frames deeper than allow_m. */
 kire_status kire_penetration_detect(const kire_motion *m, const kire_collision_body *b, const kire_penetration_opts *o,

@@ -11,6 +11,8 @@
 #ifndef KIRE_RENDER_H
 #define KIRE_RENDER_H
 
+#include "kire.h"
+
 #include "kire/image.h"
 #include "kire/motion.h"
 
@@ -57,24 +59,8 @@ void kire_render_figure(kire_raster *r, const kire_motion *m, const float *world
  * swaying, a fast punch, a wave overhead, a kick. */
 kire_status kire_demo_motion(double seconds, double fps, kire_motion *out, kire_error *err);
 
-/* ---- the demo clip ---- */
-typedef struct kire_demo_clip_opts {
-    double seconds, fps;        /* default 4 s at 30 fps */
-    int width, height;          /* default 640 x 480 */
-    int overwrite;
-    const char *truth_json;     /* optional: camera + per-frame true joints (m) and their pixels */
-    const char *truth_bvh;      /* optional: the true motion as BVH (cm) */
-    double camera_angle_deg;    /* camera turned this far around the figure (0 = front; 35 = to the side) */
-    const char *motion_bvh;     /* optional: play this BVH (any humanoid, retargeted) instead of the demo motion;
-                                   seconds <= 0 then plays it to its end */
-    double motion_start;        /* seconds into motion_bvh to start from */
-} kire_demo_clip_opts;
-
-void kire_demo_clip_opts_default(kire_demo_clip_opts *o);
 /* The default demo camera for a width x height frame. */
 void kire_demo_camera(int width, int height, double angle_deg, kire_camera *cam);
-/* Renders the demo motion in the room to a video file (and its ground truth). */
-kire_status kire_render_demo_clip(const char *video_path, const kire_demo_clip_opts *o, kire_error *err);
 
 #ifdef __cplusplus
 }

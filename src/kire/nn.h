@@ -15,6 +15,8 @@
 #ifndef KIRE_NN_H
 #define KIRE_NN_H
 
+#include "kire.h"
+
 #include <stddef.h>
 #include <stdint.h>
 
@@ -146,13 +148,6 @@ int kire_nn_builder_op(kire_nn_model *m, const kire_nn_op *proto);
 /* Declares graph inputs/outputs, folds constants, validates shapes. */
 kire_status kire_nn_builder_finish(kire_nn_model *m, int n_in, const int *in, int n_out,
                                    const int *out, kire_error *err);
-
-/* ---- running ---- */
-typedef enum kire_nn_backend {
-    KIRE_NN_AUTO = 0,      /* XNNPACK when available and the graph maps, else reference */
-    KIRE_NN_REFERENCE,
-    KIRE_NN_XNNPACK
-} kire_nn_backend;
 
 typedef struct kire_nn_opts {
     kire_nn_backend backend;

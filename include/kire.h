@@ -947,6 +947,9 @@ KIRE_API void kire_convert_opts_default(kire_convert_opts *o);
 KIRE_API kire_status kire_convert_opts_create(kire_convert_opts **out, kire_error *err);
 /* Releases an options struct from kire_convert_opts_create (NULL is fine). */
 KIRE_API void kire_convert_opts_free(kire_convert_opts *o);
+/* Sets o->track.progress and progress_user (for callers that cannot reach
+ * the struct's fields): fn is called every few frames; non-zero cancels. */
+KIRE_API void kire_convert_opts_progress(kire_convert_opts *o, kire_progress_fn fn, void *user);
 
 /* Groups of settings, by the stage they belong to (kire_convert_option.group). */
 enum { KIRE_OPTS_TRACK = 1, KIRE_OPTS_FIT = 2, KIRE_OPTS_OUTPUT = 4, KIRE_OPTS_MMD = 8, KIRE_OPTS_EMPHASIS = 16 };

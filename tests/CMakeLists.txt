@@ -52,3 +52,5 @@ add_test(NAME vmd_js COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vmd_js_test.sh $<TARGET
 set_tests_properties(vmd_js PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME batch COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.sh $<TARGET_FILE:kire_cli>)
 set_tests_properties(batch PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR})
+add_test(NAME public_header COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/header_test.py ${CMAKE_SOURCE_DIR})

@@ -200,6 +200,12 @@ kire_status kire_convert_opts_create(kire_convert_opts **out, kire_error *err)
 
 void kire_convert_opts_free(kire_convert_opts *o) { free(o); }
 
+void kire_convert_opts_progress(kire_convert_opts *o, kire_progress_fn fn, void *user)
+{
+    o->track.progress = fn;
+    o->track.progress_user = user;
+}
+
 /* ---- the settings with rules of their own ---- */
 
 static kire_status set_smooth(kire_convert_opts *o, const char *v, kire_error *err)

@@ -4,7 +4,7 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: all setup setup-tests build demo test bench bench-truth asan clean
+.PHONY: all setup setup-tests build demo test bench bench-truth asan install addon clean
 
 all: build
 
@@ -37,6 +37,15 @@ bench: build
 
 bench-truth: build
 	@bench/bench_truth.sh $(BUILD) bench-truth.json
+
+# Installs kire, libkire (.so and .a), kire.h, kire.pc, kire.1 and the models under PREFIX.
+PREFIX ?= /usr/local
+install: build
+	@cmake --install $(BUILD) --prefix $(PREFIX)
+
+# The Blender add-on as a zip, with libkire.so inside (Edit > Preferences > Add-ons > Install).
+addon: build
+	@scripts/blender_addon_zip.sh $(BUILD)/kire_blender.zip $(BUILD)/libkire.so
 
 asan: setup
 	@cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DKIRE_SANITIZE=ON >/dev/null

@@ -13,7 +13,8 @@
 #include <string.h>
 
 #include "kire/clock.h"
-#include "kire/fit.h"
+#include "kire/landmarks.h"
+#include "kire/motion.h"
 #include "kire/render.h"
 
 /* BlazePose's 33 points from Kire's joints (world axes), roughly where the model puts them. */

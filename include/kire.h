@@ -247,6 +247,19 @@ KIRE_API kire_status kire_bvh_write(const char *path, const kire_motion *m, cons
 /* Number of BlazePose landmarks (README lists them). */
 #define KIRE_POSE_N 33
 
+/* BlazePose landmark indices (MediaPipe's order; kire_landmark_names). */
+typedef enum kire_landmark {
+    KIRE_LM_NOSE = 0, KIRE_LM_LEFT_EYE_INNER = 1, KIRE_LM_LEFT_EYE = 2, KIRE_LM_LEFT_EYE_OUTER = 3,
+    KIRE_LM_RIGHT_EYE_INNER = 4, KIRE_LM_RIGHT_EYE = 5, KIRE_LM_RIGHT_EYE_OUTER = 6, KIRE_LM_LEFT_EAR = 7,
+    KIRE_LM_RIGHT_EAR = 8, KIRE_LM_MOUTH_LEFT = 9, KIRE_LM_MOUTH_RIGHT = 10, KIRE_LM_LEFT_SHOULDER = 11,
+    KIRE_LM_RIGHT_SHOULDER = 12, KIRE_LM_LEFT_ELBOW = 13, KIRE_LM_RIGHT_ELBOW = 14, KIRE_LM_LEFT_WRIST = 15,
+    KIRE_LM_RIGHT_WRIST = 16, KIRE_LM_LEFT_PINKY = 17, KIRE_LM_RIGHT_PINKY = 18, KIRE_LM_LEFT_INDEX = 19,
+    KIRE_LM_RIGHT_INDEX = 20, KIRE_LM_LEFT_THUMB = 21, KIRE_LM_RIGHT_THUMB = 22, KIRE_LM_LEFT_HIP = 23,
+    KIRE_LM_RIGHT_HIP = 24, KIRE_LM_LEFT_KNEE = 25, KIRE_LM_RIGHT_KNEE = 26, KIRE_LM_LEFT_ANKLE = 27,
+    KIRE_LM_RIGHT_ANKLE = 28, KIRE_LM_LEFT_HEEL = 29, KIRE_LM_RIGHT_HEEL = 30, KIRE_LM_LEFT_FOOT_INDEX = 31,
+    KIRE_LM_RIGHT_FOOT_INDEX = 32,
+} kire_landmark;
+
 /* Names of the 33 landmarks, MediaPipe's ("nose", ..., "right_foot_index"). */
 KIRE_API extern const char *const kire_landmark_names[KIRE_POSE_N];
 
@@ -371,6 +384,8 @@ typedef struct kire_track_summary {
     int width, height;
     double fps, seconds;                /* source frame rate; seconds of wall time */
     double infer_ms;                    /* total model time */
+    const char *backend;                /* kernels the landmark model ran on: "xnnpack" or "reference" */
+    char backend_note[KIRE_ERROR_MSG_MAX]; /* why KIRE_NN_AUTO fell back to the reference kernels, "" if it did not */
 } kire_track_summary;
 
 /* A clip's landmarks as flat arrays (frames x 33): image[f*33*5 + k*5 + c]
@@ -1030,6 +1045,11 @@ KIRE_API void kire_output_batch_abort(void);
 /* Removes every temporary output file of the process. Async-signal-safe:
  * for a SIGINT/SIGTERM handler that then calls _exit. */
 KIRE_API void kire_atomic_discard_all(void);
+/* s as a JSON string, quotes included, into out[cap] (NUL-terminated, cut
+ * to fit): quotes, backslashes and control bytes escaped, UTF-8 kept.
+ * Returns the length the whole quoted string needs (as snprintf does): for
+ * programs that write Kire's results as JSON lines, as kire batch does. */
+KIRE_API size_t kire_json_quote(const char *s, char *out, size_t cap);
 /* Silences FFmpeg's own log messages. It changes FFmpeg's process-wide log
  * level, so the library never calls it by itself: a command-line program
  * that prints Kire's one-line errors calls it once at start. */

@@ -52,5 +52,13 @@ add_test(NAME vmd_js COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vmd_js_test.sh $<TARGET
 set_tests_properties(vmd_js PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME batch COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.sh $<TARGET_FILE:kire_cli>)
 set_tests_properties(batch PROPERTIES SKIP_RETURN_CODE 77)
-add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR})
+# Libraries loaded by other programs (cc, Python, Blender): not under the sanitizers,
+# whose runtime must come first in a process.
+if(NOT KIRE_SANITIZE)
+  add_test(NAME install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR})
+endif()
 add_test(NAME public_header COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/header_test.py ${CMAKE_SOURCE_DIR})
+if(KIRE_SHARED AND NOT KIRE_SANITIZE)
+  add_test(NAME blender_addon COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender_addon_test.sh $<TARGET_FILE:kire_cli> $<TARGET_FILE:kire_shared>)
+  set_tests_properties(blender_addon PROPERTIES SKIP_RETURN_CODE 77)
+endif()

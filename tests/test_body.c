@@ -9,7 +9,8 @@
 
 #include "kire/bvh.h"
 #include "kire/emphasis.h"
-#include "kire/fit.h"
+#include "kire/landmarks.h"
+#include "kire/motion.h"
 #include "kire/mmd.h"
 #include "kire/render.h"
 

@@ -9,7 +9,8 @@
 
 #include "kire/bvh.h"
 #include "kire/emphasis.h"
-#include "kire/fit.h"
+#include "kire/landmarks.h"
+#include "kire/motion.h"
 #include "kire/render.h"
 
 /* A hand path: still until frame 20, a straight reach to frame 50, still until 70,

@@ -9,7 +9,8 @@
 
 #include "kire/bvh.h"
 #include "kire/convert.h"
-#include "kire/fit.h"
+#include "kire/landmarks.h"
+#include "kire/motion.h"
 
 /* A person 3 m in front of a 640x480 camera (f = 554 px), walking to the right
  * at 0.5 m/s, waving the left arm and bending the right knee. Landmarks are

@@ -8,7 +8,8 @@
 #include "test_util.h"
 
 #include "kire/clock.h"
-#include "kire/fit.h"
+#include "kire/landmarks.h"
+#include "kire/motion.h"
 #include "kire/mmd.h"
 #include "kire/render.h"
 

@@ -6,9 +6,9 @@
  */
 #include "test_util.h"
 
-#include "kire/fit.h"
-#include "kire/json.h"
 #include "kire/landmarks.h"
+#include "kire/motion.h"
+#include "kire/json.h"
 #include "kire/render.h"
 #include "kire/video.h"
 

@@ -6,7 +6,7 @@
  */
 #include "test_util.h"
 
-#include "kire/score.h"
+#include "kire.h"
 
 static void make(kire_track3d *t, int F)
 {

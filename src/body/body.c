@@ -9,8 +9,8 @@
  * forearm 3.0, hand 2.6, trunk 7.6-8.3 cm, back of the head 9.7 cm;
  * ../shared/docs/mmd.md section 4). The trunk radius is the body's
  * front-to-back half depth, so a hand at the side of the chest is not "in"
- * it. The scale is the skeleton's arm and leg length against 0.54 m and
- * 0.86 m (shoulder to wrist, hip to ankle of a 1.70 m adult).
+ * it. The scale is the skeleton's arm and leg length against kire_body_default's
+ * (0.55 m shoulder to wrist, 0.85 m hip to ankle: a 1.70 m adult).
  */
 #define _GNU_SOURCE /* strcasestr */
 #include "kire/body.h"
@@ -139,13 +139,16 @@ kire_status kire_collision_body_make(const kire_motion *m, const kire_motion *re
         if (arm->end >= 0 && s->has_end[arm->end]) memcpy(b->hand_end_site[side], s->end_offset[arm->end], 3 * sizeof(float));
         if (leg->end >= 0 && s->has_end[leg->end]) memcpy(b->toe_end_site[side], s->end_offset[leg->end], 3 * sizeof(float));
     }
-    /* Size: the limbs against a 1.70 m adult's. */
+    /* Size: the limbs against a 1.70 m adult's (kire_body_default: Kire's own skeleton is scale 1). */
+    kire_body adult;
+    kire_body_default(&adult);
     double sum = 0;
     int n = 0;
     for (int l = 0; l < KIRE_LIMB_COUNT; l++) {
         const kire_limb *L = &b->limb[l];
         if (L->root < 0) continue;
-        sum += (len3f(s->offset[L->mid]) + len3f(s->offset[L->end])) / (l < 2 ? 0.54 : 0.86);
+        sum += (len3f(s->offset[L->mid]) + len3f(s->offset[L->end])) /
+               (l < 2 ? adult.upper_arm + adult.forearm : adult.thigh + adult.shin);
         n++;
     }
     b->scale = n ? sum / n : 1;

@@ -474,6 +474,7 @@ static int cmd_landmarks(int argc, char **argv)
     kire_status st = kire_track_video(o.input, &track, NULL, &sum, &err);
     if (ps.show) fputc('\n', stderr);
     if (st) return fail(&err);
+    if (!o.quiet && sum.backend_note[0]) fprintf(stderr, "kire: ran on the reference kernels (XNNPACK: %s)\n", sum.backend_note);
     if (!o.quiet)
         fprintf(stderr, "kire: %lld frames, person found in %lld, %.1f fps -> %s\n", (long long)sum.frames,
                 (long long)sum.frames_with_person, sum.seconds > 0 ? sum.frames / sum.seconds : 0.0, o.output);
@@ -514,6 +515,8 @@ static int cmd_convert(int argc, char **argv)
         if (!o.quiet) fprintf(stderr, "kire: %d frames at %.3g fps, %.1f s -> %s\n", sum.out_frames, sum.fps, sum.seconds, o.output);
         return 0;
     }
+    if (!o.quiet && sum.track.backend_note[0])
+        fprintf(stderr, "kire: ran on the reference kernels (XNNPACK: %s)\n", sum.track.backend_note);
     if (!o.quiet) {
         fprintf(stderr, "kire: %lld frames, person found in %lld (frames %d-%d), %d BVH frames at %.3g fps, "
                         "hips travelled %.2f m, reprojection %.1f px, %.1f s -> %s\n",
@@ -575,114 +578,139 @@ static void print_penetration(const kire_emphasis_report *rep)
 }
 
 /* kire emphasize IN.bvh -o OUT.bvh and kire blocks INPUT: options after the command. */
+/* emphasize and blocks: the motion in, emphasised, and what is written of it. */
+typedef struct emph_job {
+    const cli_opts *o;
+    int is_blocks, from_video;
+    kire_motion in, out;          /* the input (BVH or video; empty for a VMD) and its emphasis */
+    kire_fit_info fit;            /* a video's camera and timeline (thumbnails) */
+    kire_emphasis_report rep;
+    int have_rep;
+} emph_job;
+
+/* Every output checked before any work: exists, collides, extension. */
+static int emph_check_outputs(const cli_opts *o)
+{
+    kire_error err;
+    if ((o->output && kire_output_check(o->output, o->force, &err)) || (o->stats && kire_output_check(o->stats, o->force, &err)) ||
+        (o->plot && kire_output_check(o->plot, o->force, &err)))
+        return fail(&err);
+    const char *outs[3] = {o->output, o->stats, o->plot};
+    int rc = outputs_collide(o->input, outs, 3);
+    if (rc < 0) rc = want_ext("-o", o->output, ".bvh .vmd");
+    if (rc < 0) rc = want_ext("--stats", o->stats, ".json");
+    if (rc < 0) rc = want_ext("--plot", o->plot, ".png");
+    return rc;
+}
+
+/* An MMD motion on its model: emphasised through Kire's motion and back, written as VMD or BVH. */
+static kire_status emph_vmd(emph_job *j, kire_error *err)
+{
+    const cli_opts *o = j->o;
+    kire_mmd_model model;
+    kire_vmd vin, vout;
+    memset(&vin, 0, sizeof vin);
+    memset(&vout, 0, sizeof vout);
+    kire_status st = o->conv.mmd_model ? kire_mmd_model_read(o->conv.mmd_model, &model, err) : kire_mmd_model_standard(&model, err);
+    if (st) return st;
+    if (!(st = kire_vmd_read(o->input, &vin, err)))
+        st = kire_mmd_emphasize(&model, &vin, &o->conv.emphasis, &vout, &j->rep, &j->out, err);
+    j->have_rep = !st;
+    int every = 0;
+    double moved = 0;
+    if (!st && o->conv.vmd_keys == KIRE_VMD_KEYS_BLOCKS && !(st = kire_mmd_keyframes(&model, &j->rep, 0.08, &vout, &every, &moved, err)) &&
+        !o->quiet)
+        fprintf(stderr, "kire: keyframes at the motion blocks' control points: %d keys instead of %d, wrists and feet within %.2f cm\n",
+                vout.n_bone_keys, every, moved * 100);
+    if (!st && o->output && ends_with(o->output, ".vmd")) st = kire_vmd_write(o->output, &vout, o->force, err);
+    else if (!st && o->output) {
+        kire_bvh_write_opts wo = {o->conv.bvh_unit, o->force};
+        st = kire_bvh_write(o->output, &j->out, &wo, err);
+    }
+    kire_mmd_model_free(&model);
+    kire_vmd_free(&vin);
+    kire_vmd_free(&vout);
+    return st;
+}
+
+/* A BVH, or (blocks) a video tracked and fitted, emphasised. */
+static kire_status emph_motion(emph_job *j, kire_error *err)
+{
+    const cli_opts *o = j->o;
+    kire_status st;
+    if (j->from_video) {
+        progress_state ps = {!o->quiet && isatty(2), -1};
+        kire_track_opts track = o->conv.track;
+        track.progress = progress_cb;
+        track.progress_user = &ps;
+        st = kire_motion_from_video(o->input, &track, &o->conv.fit, &j->in, &j->fit, NULL, err);
+        if (ps.show) fputc('\n', stderr);
+    } else {
+        st = kire_bvh_read(o->input, NULL, &j->in, err);
+    }
+    if (!st) st = kire_emphasize(&j->in, &o->conv.emphasis, &j->out, &j->rep, err);
+    j->have_rep = !st;
+    if (!st && o->output) {
+        kire_bvh_write_opts wo = {o->conv.bvh_unit, o->force};
+        st = kire_bvh_write(o->output, &j->out, &wo, err);
+    }
+    return st;
+}
+
+/* The blocks picture; with a video, thumbnails of the frames where the right hand's blocks start. */
+static kire_status emph_plot(const emph_job *j, kire_error *err)
+{
+    kire_plot_thumb thumbs[10];
+    kire_image imgs[10];
+    int nt = 0, want[10], nw = 0;
+    memset(imgs, 0, sizeof imgs);
+    const kire_limb_report *rh = &j->rep.limb[KIRE_LIMB_RIGHT_HAND];
+    for (int k = 0; j->from_video && rh->found && k < rh->blocks.n_blocks && nw < 10; k++) {
+        int f = rh->blocks.cp_frame[rh->blocks.block_first[k]];
+        if (nw == 0 || want[nw - 1] != f) want[nw++] = f;
+    }
+    kire_error terr; /* thumbnails are a nicety: a clip that will not decode again just has none */
+    if (nw && kire_video_frames_at(j->o->input, j->fit.start_time, j->in.frame_time, want, nw, imgs, &nt, &terr)) nt = 0;
+    for (int i = 0; i < nt; i++) thumbs[i] = (kire_plot_thumb){want[i], &imgs[i]};
+    char title[512];
+    snprintf(title, sizeof title, "Kire motion blocks: %.200s  (strength %.2g)", j->o->input, j->o->conv.emphasis.strength);
+    kire_status st = kire_plot_blocks(j->o->plot, j->o->force, title, &j->rep, &j->out, thumbs, nt, err);
+    for (int i = 0; i < 10; i++) kire_image_free(&imgs[i]);
+    return st;
+}
+
 static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
 {
     cli_opts o;
     int rc = parse_args(argc, argv, &o);
     if (rc >= 0 || (rc = need_io(&o, !is_blocks)) >= 0) return rc;
     if (is_blocks && !o.stats && !o.plot) return usage_error("%s needs --plot OUT.png and/or --stats OUT.json", argv[1]);
-    kire_emphasis_opts e = o.conv.emphasis;
-    kire_track_opts track = o.conv.track;
-    kire_fit_opts fit = o.conv.fit;
-    const char *in = o.input, *out = o.output, *stats = o.stats, *plot = o.plot, *pmx = o.conv.mmd_model;
-    int force = o.force, quiet = o.quiet, keys_blocks = o.conv.vmd_keys == KIRE_VMD_KEYS_BLOCKS;
-    double unit = o.conv.bvh_unit;
+    if ((rc = emph_check_outputs(&o)) >= 0) return rc;
+    emph_job j;
+    memset(&j, 0, sizeof j);
+    j.o = &o;
+    j.is_blocks = is_blocks;
+    int from_vmd = ends_with(o.input, ".vmd");
+    j.from_video = !ends_with(o.input, ".bvh") && !from_vmd;
+    if (j.from_video && !is_blocks)
+        return usage_error("emphasize reads a BVH file; for a video use: kire convert %s -o OUT.bvh --emphasis 1", o.input);
     kire_error err;
     kire_error_clear(&err);
-    if ((out && kire_output_check(out, force, &err)) || (stats && kire_output_check(stats, force, &err)) ||
-        (plot && kire_output_check(plot, force, &err)))
-        return fail(&err);
-    const char *outs[3] = {out, stats, plot};
-    int rc_c = outputs_collide(in, outs, 3);
-    if (rc_c < 0) rc_c = want_ext("-o", out, ".bvh .vmd");
-    if (rc_c < 0) rc_c = want_ext("--stats", stats, ".json");
-    if (rc_c < 0) rc_c = want_ext("--plot", plot, ".png");
-    if (rc_c >= 0) return rc_c;
-    kire_motion m;
-    kire_fit_info fi;
-    memset(&fi, 0, sizeof fi);
-    int from_vmd = ends_with(in, ".vmd"), from_video = !ends_with(in, ".bvh") && !from_vmd;
-    kire_status st;
-    kire_motion em;
-    kire_emphasis_report rep;
-    kire_vmd vin, vout;
-    memset(&vin, 0, sizeof vin);
-    memset(&vout, 0, sizeof vout);
-    if (from_vmd) { /* an MMD motion on its model: emphasised through Kire's motion and back */
-        kire_mmd_model model;
-        st = pmx ? kire_mmd_model_read(pmx, &model, &err) : kire_mmd_model_standard(&model, &err);
-        if (st) return fail(&err);
-        if (!(st = kire_vmd_read(in, &vin, &err))) st = kire_mmd_emphasize(&model, &vin, &e, &vout, &rep, &em, &err);
-        int every = 0;
-        double moved = 0;
-        if (!st && keys_blocks && !(st = kire_mmd_keyframes(&model, &rep, 0.08, &vout, &every, &moved, &err)) && !quiet)
-            fprintf(stderr, "kire: keyframes at the motion blocks' control points: %d keys instead of %d, wrists and feet within %.2f cm\n",
-                    vout.n_bone_keys, every, moved * 100);
-        if (!st && out && ends_with(out, ".vmd")) st = kire_vmd_write(out, &vout, force, &err);
-        else if (!st && out) {
-            kire_bvh_write_opts wo = {unit, force};
-            st = kire_bvh_write(out, &em, &wo, &err);
-        }
-        kire_mmd_model_free(&model);
-        kire_vmd_free(&vin);
-        kire_vmd_free(&vout);
-        if (st) return fail(&err);
-        out = NULL; /* written */
-        memset(&m, 0, sizeof m);
-        goto measure;
-    }
-    if (from_video) {
-        if (!is_blocks) return usage_error("emphasize reads a BVH file; for a video use: kire convert %s -o OUT.bvh --emphasis 1", in);
-        progress_state ps = {!quiet && isatty(2), -1};
-        track.progress = progress_cb;
-        track.progress_user = &ps;
-        st = kire_motion_from_video(in, &track, &fit, &m, &fi, NULL, &err);
-        if (ps.show) fputc('\n', stderr);
-    } else {
-        st = kire_bvh_read(in, NULL, &m, &err);
-    }
-    if (st) return fail(&err);
-    if ((st = kire_emphasize(&m, &e, &em, &rep, &err))) {
-        kire_motion_free(&m);
-        return fail(&err);
-    }
-measure:;
+    kire_status st = from_vmd ? emph_vmd(&j, &err) : emph_motion(&j, &err);
     kire_emphasis_metrics met;
     memset(&met, 0, sizeof met);
-    if (em.n_frames == rep.base.n_frames) st = kire_emphasis_measure(&rep, &em, &met, &err);
-    if (!st && out) {
-        kire_bvh_write_opts wo = {unit, force};
-        st = kire_bvh_write(out, &em, &wo, &err);
-    }
-    if (!st && stats) st = kire_emphasis_write_stats(stats, force, in, &e, &rep, &met, &err);
-    if (!st && plot) {
-        /* With a video: thumbnails of the frames where the right hand's blocks start. */
-        kire_plot_thumb thumbs[10];
-        kire_image imgs[10];
-        int nt = 0, want[10], nw = 0;
-        memset(imgs, 0, sizeof imgs);
-        const kire_limb_report *rh = &rep.limb[KIRE_LIMB_RIGHT_HAND];
-        for (int k = 0; from_video && rh->found && k < rh->blocks.n_blocks && nw < 10; k++) {
-            int f = rh->blocks.cp_frame[rh->blocks.block_first[k]];
-            if (nw == 0 || want[nw - 1] != f) want[nw++] = f;
-        }
-        kire_error terr; /* thumbnails are a nicety: a clip that will not decode again just has none */
-        if (nw && kire_video_frames_at(in, fi.start_time, m.frame_time, want, nw, imgs, &nt, &terr)) nt = 0;
-        for (int i = 0; i < nt; i++) thumbs[i] = (kire_plot_thumb){want[i], &imgs[i]};
-        char title[512];
-        snprintf(title, sizeof title, "Kire motion blocks: %.200s  (strength %.2g)", in, e.strength);
-        st = kire_plot_blocks(plot, force, title, &rep, &em, thumbs, nt, &err);
-        for (int i = 0; i < 10; i++) kire_image_free(&imgs[i]);
-    }
-    if (!st && !quiet) {
-        print_limbs(&rep, &met);
-        print_penetration(&rep);
-        if (out) fprintf(stderr, "kire: %d frames -> %s\n", em.n_frames, out);
+    if (!st && j.out.n_frames == j.rep.base.n_frames) st = kire_emphasis_measure(&j.rep, &j.out, &met, &err);
+    if (!st && o.stats) st = kire_emphasis_write_stats(o.stats, o.force, o.input, &o.conv.emphasis, &j.rep, &met, &err);
+    if (!st && o.plot) st = emph_plot(&j, &err);
+    if (!st && !o.quiet) {
+        print_limbs(&j.rep, &met);
+        print_penetration(&j.rep);
+        if (o.output) fprintf(stderr, "kire: %d frames -> %s\n", j.out.n_frames, o.output);
     }
     kire_emphasis_metrics_free(&met);
-    kire_emphasis_report_free(&rep);
-    kire_motion_free(&em);
-    kire_motion_free(&m);
+    if (j.have_rep) kire_emphasis_report_free(&j.rep);
+    kire_motion_free(&j.out);
+    kire_motion_free(&j.in);
     return st ? fail(&err) : 0;
 }
 
@@ -794,16 +822,12 @@ static int cmd_resample(int argc, char **argv)
 
 /* ---- kire batch: many clips, one motion each, resumable ---- */
 
-/* s as a JSON string body (quotes, backslashes and control bytes escaped). */
+/* s as a JSON string on f. */
 static void json_string(FILE *f, const char *s)
 {
-    fputc('"', f);
-    for (const unsigned char *c = (const unsigned char *)s; *c; c++) {
-        if (*c == '"' || *c == '\\') fprintf(f, "\\%c", *c);
-        else if (*c < 0x20) fprintf(f, "\\u%04x", *c);
-        else fputc(*c, f);
-    }
-    fputc('"', f);
+    static char buf[6 * 4096 + 3];
+    kire_json_quote(s, buf, sizeof buf);
+    fputs(buf, f);
 }
 
 /* DIR/NAME.EXT for a clip: its file name with the extension replaced. */

@@ -104,18 +104,23 @@ done:
 }
 
 /* How well the fitted skeleton, seen through the fit's camera, lies on the image landmarks. */
-static double reprojection_error(const kire_motion *m, const kire_landmarks *lm, const kire_fit_info *fit)
+/* Mean pixel distance of the fitted limb joints from their image landmarks (*px; NaN when no frame has both). */
+static kire_status reprojection_error(const kire_motion *m, const kire_landmarks *lm, const kire_fit_info *fit, double *px_out,
+                                      kire_error *err)
 {
-    static const int pairs[12][2] = {{11, KIRE_J_LARM},  {12, KIRE_J_RARM},  {13, KIRE_J_LFOREARM}, {14, KIRE_J_RFOREARM},
-                                     {15, KIRE_J_LHAND}, {16, KIRE_J_RHAND}, {23, KIRE_J_LUPLEG},   {24, KIRE_J_RUPLEG},
-                                     {25, KIRE_J_LLEG},  {26, KIRE_J_RLEG},  {27, KIRE_J_LFOOT},    {28, KIRE_J_RFOOT}};
+    static const int pairs[12][2] = {
+        {KIRE_LM_LEFT_SHOULDER, KIRE_J_LARM}, {KIRE_LM_RIGHT_SHOULDER, KIRE_J_RARM}, {KIRE_LM_LEFT_ELBOW, KIRE_J_LFOREARM},
+        {KIRE_LM_RIGHT_ELBOW, KIRE_J_RFOREARM}, {KIRE_LM_LEFT_WRIST, KIRE_J_LHAND}, {KIRE_LM_RIGHT_WRIST, KIRE_J_RHAND},
+        {KIRE_LM_LEFT_HIP, KIRE_J_LUPLEG}, {KIRE_LM_RIGHT_HIP, KIRE_J_RUPLEG}, {KIRE_LM_LEFT_KNEE, KIRE_J_LLEG},
+        {KIRE_LM_RIGHT_KNEE, KIRE_J_RLEG}, {KIRE_LM_LEFT_ANKLE, KIRE_J_LFOOT}, {KIRE_LM_RIGHT_ANKLE, KIRE_J_RFOOT}};
     const int J = m->skel.n_joints;
+    *px_out = NAN;
+    if (J != KIRE_J_COUNT) return kire_error_set(err, KIRE_ERR_ARG, "reprojection needs Kire's skeleton");
     float *wp = malloc((size_t)m->n_frames * J * 3 * sizeof(float));
-    if (!wp || J != KIRE_J_COUNT) {
+    if (!wp || kire_motion_fk(m, wp, NULL)) {
         free(wp);
-        return NAN;
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory measuring the reprojection");
     }
-    kire_motion_fk(m, wp, NULL);
     double sum = 0;
     long n = 0;
     int f = 0;
@@ -132,7 +137,8 @@ static double reprojection_error(const kire_motion *m, const kire_landmarks *lm,
         }
     }
     free(wp);
-    return n ? sum / n : NAN;
+    *px_out = n ? sum / n : NAN;
+    return KIRE_OK;
 }
 
 kire_status kire_motion_from_video(const char *input, const kire_track_opts *track, const kire_fit_opts *fit,
@@ -323,7 +329,7 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
         if (st == KIRE_ERR_NO_PERSON) kire_error_prefix(err, "%s", input);
         goto fail;
     }
-    s.reproj_px = reprojection_error(&m, &lm, &s.fit);
+    if ((st = reprojection_error(&m, &lm, &s.fit, &s.reproj_px, err))) goto fail;
     if (o.overlay_out && (st = write_overlay(input, o.overlay_out, o.overwrite, &o, &m, &s.fit, &overlay, err))) goto fail;
     if (o.in_place)
         for (int k = 0; k < m.n_frames; k++) {

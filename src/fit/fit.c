@@ -92,19 +92,19 @@ static void estimate_bones(const kire_landmarks *lm, const int *fr, int n, bones
 {
     /* Left and right are averaged: characters are symmetric. */
 #define SYM(l1, l2, r1, r2) 0.5 * (median_len(lm, fr, n, l1, l1, l2, l2, buf) + median_len(lm, fr, n, r1, r1, r2, r2, buf))
-    b->hip_half = 0.5 * median_len(lm, fr, n, BP_LHIP, BP_LHIP, BP_RHIP, BP_RHIP, buf);
-    b->shoulder_half = 0.5 * median_len(lm, fr, n, BP_LSH, BP_LSH, BP_RSH, BP_RSH, buf);
-    b->torso = median_len(lm, fr, n, BP_LHIP, BP_RHIP, BP_LSH, BP_RSH, buf);
-    b->neck_head = median_len(lm, fr, n, BP_LSH, BP_RSH, BP_LEAR, BP_REAR, buf);
-    b->upper_arm = SYM(BP_LSH, BP_LEL, BP_RSH, BP_REL);
-    b->forearm = SYM(BP_LEL, BP_LWR, BP_REL, BP_RWR);
-    b->thigh = SYM(BP_LHIP, BP_LKNEE, BP_RHIP, BP_RKNEE);
-    b->shin = SYM(BP_LKNEE, BP_LANK, BP_RKNEE, BP_RANK);
-    b->foot = SYM(BP_LANK, BP_LTOE, BP_RANK, BP_RTOE);
-    b->ankle_height = SYM(BP_LANK, BP_LHEEL, BP_RANK, BP_RHEEL);
+    b->hip_half = 0.5 * median_len(lm, fr, n, KIRE_LM_LEFT_HIP, KIRE_LM_LEFT_HIP, KIRE_LM_RIGHT_HIP, KIRE_LM_RIGHT_HIP, buf);
+    b->shoulder_half = 0.5 * median_len(lm, fr, n, KIRE_LM_LEFT_SHOULDER, KIRE_LM_LEFT_SHOULDER, KIRE_LM_RIGHT_SHOULDER, KIRE_LM_RIGHT_SHOULDER, buf);
+    b->torso = median_len(lm, fr, n, KIRE_LM_LEFT_HIP, KIRE_LM_RIGHT_HIP, KIRE_LM_LEFT_SHOULDER, KIRE_LM_RIGHT_SHOULDER, buf);
+    b->neck_head = median_len(lm, fr, n, KIRE_LM_LEFT_SHOULDER, KIRE_LM_RIGHT_SHOULDER, KIRE_LM_LEFT_EAR, KIRE_LM_RIGHT_EAR, buf);
+    b->upper_arm = SYM(KIRE_LM_LEFT_SHOULDER, KIRE_LM_LEFT_ELBOW, KIRE_LM_RIGHT_SHOULDER, KIRE_LM_RIGHT_ELBOW);
+    b->forearm = SYM(KIRE_LM_LEFT_ELBOW, KIRE_LM_LEFT_WRIST, KIRE_LM_RIGHT_ELBOW, KIRE_LM_RIGHT_WRIST);
+    b->thigh = SYM(KIRE_LM_LEFT_HIP, KIRE_LM_LEFT_KNEE, KIRE_LM_RIGHT_HIP, KIRE_LM_RIGHT_KNEE);
+    b->shin = SYM(KIRE_LM_LEFT_KNEE, KIRE_LM_LEFT_ANKLE, KIRE_LM_RIGHT_KNEE, KIRE_LM_RIGHT_ANKLE);
+    b->foot = SYM(KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_FOOT_INDEX, KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_FOOT_INDEX);
+    b->ankle_height = SYM(KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_HEEL, KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_HEEL);
     /* hand: wrist to the middle of index and pinky knuckles */
-    b->hand = 0.5 * (median_len(lm, fr, n, BP_LWR, BP_LWR, BP_LINDEX, BP_LPINKY, buf) +
-                     median_len(lm, fr, n, BP_RWR, BP_RWR, BP_RINDEX, BP_RPINKY, buf));
+    b->hand = 0.5 * (median_len(lm, fr, n, KIRE_LM_LEFT_WRIST, KIRE_LM_LEFT_WRIST, KIRE_LM_LEFT_INDEX, KIRE_LM_LEFT_PINKY, buf) +
+                     median_len(lm, fr, n, KIRE_LM_RIGHT_WRIST, KIRE_LM_RIGHT_WRIST, KIRE_LM_RIGHT_INDEX, KIRE_LM_RIGHT_PINKY, buf));
 #undef SYM
     /* Guard against degenerate estimates (a body part never seen). */
     double s = b->torso > 0.2 ? b->torso / 0.5 : 1.0;

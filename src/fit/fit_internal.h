@@ -7,7 +7,8 @@
 #ifndef KIRE_FIT_INTERNAL_H
 #define KIRE_FIT_INTERNAL_H
 
-#include "kire/fit.h"
+#include "kire/landmarks.h"
+#include "kire/motion.h"
 
 #include <math.h>
 
@@ -47,14 +48,6 @@ static inline m3 mm(const m3 *A, const m3 *B)
         for (int c = 0; c < 3; c++) C.m[r][c] = A->m[r][0] * B->m[0][c] + A->m[r][1] * B->m[1][c] + A->m[r][2] * B->m[2][c];
     return C;
 }
-
-/* BlazePose landmark indices. */
-enum {
-    BP_NOSE = 0, BP_LEYE = 2, BP_REYE = 5, BP_LEAR = 7, BP_REAR = 8, BP_LSH = 11, BP_RSH = 12, BP_LEL = 13,
-    BP_REL = 14, BP_LWR = 15, BP_RWR = 16, BP_LPINKY = 17, BP_RPINKY = 18, BP_LINDEX = 19, BP_RINDEX = 20,
-    BP_LTHUMB = 21, BP_RTHUMB = 22, BP_LHIP = 23, BP_RHIP = 24, BP_LKNEE = 25, BP_RKNEE = 26, BP_LANK = 27,
-    BP_RANK = 28, BP_LHEEL = 29, BP_RHEEL = 30, BP_LTOE = 31, BP_RTOE = 32
-};
 
 extern const int kire_fit_parent[KIRE_J_COUNT];
 

@@ -111,8 +111,8 @@ static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
     for (int side = 0; side < 2; side++) {
         int sh = side ? KIRE_J_RSHOULDER : KIRE_J_LSHOULDER, arm = sh + 1, fore = sh + 2, hand = sh + 3;
         double sx = side ? -1 : 1;
-        v3 t_sh = T[side ? BP_RSH : BP_LSH], t_el = T[side ? BP_REL : BP_LEL], t_wr = T[side ? BP_RWR : BP_LWR];
-        v3 t_ix = T[side ? BP_RINDEX : BP_LINDEX], t_pk = T[side ? BP_RPINKY : BP_LPINKY];
+        v3 t_sh = T[side ? KIRE_LM_RIGHT_SHOULDER : KIRE_LM_LEFT_SHOULDER], t_el = T[side ? KIRE_LM_RIGHT_ELBOW : KIRE_LM_LEFT_ELBOW], t_wr = T[side ? KIRE_LM_RIGHT_WRIST : KIRE_LM_LEFT_WRIST];
+        v3 t_ix = T[side ? KIRE_LM_RIGHT_INDEX : KIRE_LM_LEFT_INDEX], t_pk = T[side ? KIRE_LM_RIGHT_PINKY : KIRE_LM_LEFT_PINKY];
         CHILD(KIRE_J_CHEST, sh);
         W[sh] = kire_fit_align(V(sx, 0, 0), V(0, 0, 1), sub(t_sh, P[sh]), chest_fwd);
         CHILD(sh, arm);
@@ -136,8 +136,8 @@ static void solve_legs(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
     v3 lateral = mv(&W[KIRE_J_HIPS], V(1, 0, 0));
     for (int side = 0; side < 2; side++) {
         int up = side ? KIRE_J_RUPLEG : KIRE_J_LUPLEG, leg = up + 1, foot = up + 2, toe = up + 3;
-        v3 t_kn = T[side ? BP_RKNEE : BP_LKNEE];
-        v3 t_an = T[side ? BP_RANK : BP_LANK], t_toe = T[side ? BP_RTOE : BP_LTOE];
+        v3 t_kn = T[side ? KIRE_LM_RIGHT_KNEE : KIRE_LM_LEFT_KNEE];
+        v3 t_an = T[side ? KIRE_LM_RIGHT_ANKLE : KIRE_LM_LEFT_ANKLE], t_toe = T[side ? KIRE_LM_RIGHT_FOOT_INDEX : KIRE_LM_LEFT_FOOT_INDEX];
         CHILD(KIRE_J_HIPS, up);
         v3 fb = st->have_prev ? st->prev_ref[up] : lateral;
         v3 kn = t_kn, an = t_an;
@@ -164,9 +164,9 @@ static void solve_legs(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
 
 void kire_fit_solve_frame(const v3 *T, const kire_skeleton *s, kire_frame_solver *st, m3 *W, v3 *P)
 {
-    v3 lhip = T[BP_LHIP], rhip = T[BP_RHIP], H = mid(lhip, rhip);
-    v3 lsh = T[BP_LSH], rsh = T[BP_RSH], S = mid(lsh, rsh);
-    v3 lear = T[BP_LEAR], rear = T[BP_REAR], HC = mid(lear, rear), nose = T[BP_NOSE];
+    v3 lhip = T[KIRE_LM_LEFT_HIP], rhip = T[KIRE_LM_RIGHT_HIP], H = mid(lhip, rhip);
+    v3 lsh = T[KIRE_LM_LEFT_SHOULDER], rsh = T[KIRE_LM_RIGHT_SHOULDER], S = mid(lsh, rsh);
+    v3 lear = T[KIRE_LM_LEFT_EAR], rear = T[KIRE_LM_RIGHT_EAR], HC = mid(lear, rear), nose = T[KIRE_LM_NOSE];
     P[KIRE_J_HIPS] = H;
     W[KIRE_J_HIPS] = kire_fit_align(V(1, 0, 0), V(0, 1, 0), sub(lhip, rhip), sub(S, H));
     CHILD(KIRE_J_HIPS, KIRE_J_SPINE);

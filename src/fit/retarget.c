@@ -118,9 +118,9 @@ static void calibrate(const src_frames *s, const src_map *mp, calib *c)
 static void targets(const src_frames *s, const src_map *mp, const calib *cb, int f, v3 *T)
 {
     for (int k = 0; k < KIRE_POSE_N; k++) T[k] = V(0, 0, 0);
-    static const int arm_bp[2][6] = {{BP_LSH, BP_LEL, BP_LWR, BP_LINDEX, BP_LPINKY, BP_LTHUMB},
-                                     {BP_RSH, BP_REL, BP_RWR, BP_RINDEX, BP_RPINKY, BP_RTHUMB}};
-    static const int leg_bp[2][5] = {{BP_LHIP, BP_LKNEE, BP_LANK, BP_LHEEL, BP_LTOE}, {BP_RHIP, BP_RKNEE, BP_RANK, BP_RHEEL, BP_RTOE}};
+    static const int arm_bp[2][6] = {{KIRE_LM_LEFT_SHOULDER, KIRE_LM_LEFT_ELBOW, KIRE_LM_LEFT_WRIST, KIRE_LM_LEFT_INDEX, KIRE_LM_LEFT_PINKY, KIRE_LM_LEFT_THUMB},
+                                     {KIRE_LM_RIGHT_SHOULDER, KIRE_LM_RIGHT_ELBOW, KIRE_LM_RIGHT_WRIST, KIRE_LM_RIGHT_INDEX, KIRE_LM_RIGHT_PINKY, KIRE_LM_RIGHT_THUMB}};
+    static const int leg_bp[2][5] = {{KIRE_LM_LEFT_HIP, KIRE_LM_LEFT_KNEE, KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_HEEL, KIRE_LM_LEFT_FOOT_INDEX}, {KIRE_LM_RIGHT_HIP, KIRE_LM_RIGHT_KNEE, KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_HEEL, KIRE_LM_RIGHT_FOOT_INDEX}};
     for (int side = 0; side < 2; side++) {
         const kire_limb *a = &mp->limb[side], *l = &mp->limb[2 + side];
         v3 sh = sp(s, f, a->root), el = sp(s, f, a->mid), wr = sp(s, f, a->end);
@@ -139,9 +139,9 @@ static void targets(const src_frames *s, const src_map *mp, const calib *cb, int
     v3 head = sp(s, f, mp->head);
     v3 up = sr(s, f, mp->head, cb->head_up), fwd = sr(s, f, mp->head, cb->head_fwd), left = sr(s, f, mp->head, cb->head_left);
     v3 hc = add(head, mul(up, 0.08));
-    T[BP_LEAR] = add(hc, mul(left, 0.075));
-    T[BP_REAR] = sub(hc, mul(left, 0.075));
-    T[BP_NOSE] = add(hc, mul(fwd, 0.1));
+    T[KIRE_LM_LEFT_EAR] = add(hc, mul(left, 0.075));
+    T[KIRE_LM_RIGHT_EAR] = sub(hc, mul(left, 0.075));
+    T[KIRE_LM_NOSE] = add(hc, mul(fwd, 0.1));
 }
 
 kire_status kire_fit_retarget(const kire_motion *src, kire_motion *out, kire_error *err)
@@ -181,16 +181,16 @@ kire_status kire_fit_retarget(const kire_motion *src, kire_motion *out, kire_err
     v3 T[KIRE_POSE_N], P[KIRE_J_COUNT];
     targets(&s, &mp, &cb, 0, T);
     kire_body b;
-    b.hip_half = 0.5 * len(sub(T[BP_LHIP], T[BP_RHIP]));
-    b.shoulder_half = 0.5 * len(sub(T[BP_LSH], T[BP_RSH]));
-    b.torso = len(sub(mid(T[BP_LSH], T[BP_RSH]), mid(T[BP_LHIP], T[BP_RHIP])));
-    b.neck_head = len(sub(mid(T[BP_LEAR], T[BP_REAR]), mid(T[BP_LSH], T[BP_RSH])));
-    b.upper_arm = 0.5 * (len(sub(T[BP_LEL], T[BP_LSH])) + len(sub(T[BP_REL], T[BP_RSH])));
-    b.forearm = 0.5 * (len(sub(T[BP_LWR], T[BP_LEL])) + len(sub(T[BP_RWR], T[BP_REL])));
+    b.hip_half = 0.5 * len(sub(T[KIRE_LM_LEFT_HIP], T[KIRE_LM_RIGHT_HIP]));
+    b.shoulder_half = 0.5 * len(sub(T[KIRE_LM_LEFT_SHOULDER], T[KIRE_LM_RIGHT_SHOULDER]));
+    b.torso = len(sub(mid(T[KIRE_LM_LEFT_SHOULDER], T[KIRE_LM_RIGHT_SHOULDER]), mid(T[KIRE_LM_LEFT_HIP], T[KIRE_LM_RIGHT_HIP])));
+    b.neck_head = len(sub(mid(T[KIRE_LM_LEFT_EAR], T[KIRE_LM_RIGHT_EAR]), mid(T[KIRE_LM_LEFT_SHOULDER], T[KIRE_LM_RIGHT_SHOULDER])));
+    b.upper_arm = 0.5 * (len(sub(T[KIRE_LM_LEFT_ELBOW], T[KIRE_LM_LEFT_SHOULDER])) + len(sub(T[KIRE_LM_RIGHT_ELBOW], T[KIRE_LM_RIGHT_SHOULDER])));
+    b.forearm = 0.5 * (len(sub(T[KIRE_LM_LEFT_WRIST], T[KIRE_LM_LEFT_ELBOW])) + len(sub(T[KIRE_LM_RIGHT_WRIST], T[KIRE_LM_RIGHT_ELBOW])));
     b.hand = 0.08;
-    b.thigh = 0.5 * (len(sub(T[BP_LKNEE], T[BP_LHIP])) + len(sub(T[BP_RKNEE], T[BP_RHIP])));
-    b.shin = 0.5 * (len(sub(T[BP_LANK], T[BP_LKNEE])) + len(sub(T[BP_RANK], T[BP_RKNEE])));
-    b.foot = 0.5 * (len(sub(T[BP_LTOE], T[BP_LANK])) + len(sub(T[BP_RTOE], T[BP_RANK])));
+    b.thigh = 0.5 * (len(sub(T[KIRE_LM_LEFT_KNEE], T[KIRE_LM_LEFT_HIP])) + len(sub(T[KIRE_LM_RIGHT_KNEE], T[KIRE_LM_RIGHT_HIP])));
+    b.shin = 0.5 * (len(sub(T[KIRE_LM_LEFT_ANKLE], T[KIRE_LM_LEFT_KNEE])) + len(sub(T[KIRE_LM_RIGHT_ANKLE], T[KIRE_LM_RIGHT_KNEE])));
+    b.foot = 0.5 * (len(sub(T[KIRE_LM_LEFT_FOOT_INDEX], T[KIRE_LM_LEFT_ANKLE])) + len(sub(T[KIRE_LM_RIGHT_FOOT_INDEX], T[KIRE_LM_RIGHT_ANKLE])));
     b.ankle_height = 0.07;
     if ((st = kire_skeleton_make(&b, &sk, err))) goto done;
     if ((st = kire_motion_alloc(out, &sk, F, src->frame_time, err))) goto done;

@@ -7,7 +7,8 @@
  * speed while holds are smoothed hard; iteratively reweighted data weights
  * (Huber) keep a wrong sample from dragging its neighbours.
  */
-#include "kire/fit.h"
+#include "kire/landmarks.h"
+#include "kire/motion.h"
 #include "smooth.h"
 
 #include <math.h>

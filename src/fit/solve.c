@@ -69,7 +69,7 @@ static int cmpd(const void *a, const void *b);
 /* Hip-relative point k of frame i. */
 static v3 rel_point(const clip *c, int i, int k)
 {
-    return sub(c->P[i * N33 + k], mid(c->P[i * N33 + BP_LHIP], c->P[i * N33 + BP_RHIP]));
+    return sub(c->P[i * N33 + k], mid(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]));
 }
 
 /* The median, over the present frames within h of i (i itself left out),
@@ -148,8 +148,8 @@ static double stand_upright(clip *c)
     for (int i = 0; i < c->n; i++) {
         if (!c->present[i]) continue;
         const v3 *P = &c->P[i * N33];
-        double w = fmin(fmin(c->vis[i * N33 + BP_LANK], c->vis[i * N33 + BP_RANK]), fmin(c->vis[i * N33 + BP_LSH], c->vis[i * N33 + BP_RSH]));
-        u = add(u, mul(unit(sub(mid(P[BP_LSH], P[BP_RSH]), mid(P[BP_LANK], P[BP_RANK]))), w));
+        double w = fmin(fmin(c->vis[i * N33 + KIRE_LM_LEFT_ANKLE], c->vis[i * N33 + KIRE_LM_RIGHT_ANKLE]), fmin(c->vis[i * N33 + KIRE_LM_LEFT_SHOULDER], c->vis[i * N33 + KIRE_LM_RIGHT_SHOULDER]));
+        u = add(u, mul(unit(sub(mid(P[KIRE_LM_LEFT_SHOULDER], P[KIRE_LM_RIGHT_SHOULDER]), mid(P[KIRE_LM_LEFT_ANKLE], P[KIRE_LM_RIGHT_ANKLE]))), w));
     }
     v3 up = V(0, -1, 0); /* camera axes: y down */
     u = unit(u);
@@ -233,7 +233,7 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
     v3 *root = malloc((size_t)n * sizeof *root), *rel = malloc((size_t)n * sizeof *rel), *hip = malloc((size_t)n * sizeof *hip);
     double *w = buf + 14 * (size_t)n;
     if (!root || !rel || !hip) goto done;
-    for (int i = 0; i < n; i++) hip[i] = root[i] = mid(c->P[i * N33 + BP_LHIP], c->P[i * N33 + BP_RHIP]);
+    for (int i = 0; i < n; i++) hip[i] = root[i] = mid(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]);
     for (int i = 0; i < n; i++) w[i] = c->present[i] ? 1 : 0;
     kire_fit_opts ro = *o; /* the body's centre moves smoothly: at most 3 Hz, however fast */
     ro.smooth_max_hz = fmin(o->smooth_max_hz, ROOT_MAX_HZ);
@@ -277,11 +277,11 @@ static double low_percentile(const clip *c, int a, int b, double *buf)
  * that clip-wide offset (at most 10 cm) so a planted foot lies flat. */
 static double find_floor(clip *c, double *buf)
 {
-    double heel = low_percentile(c, BP_LHEEL, BP_RHEEL, buf), toe = low_percentile(c, BP_LTOE, BP_RTOE, buf);
+    double heel = low_percentile(c, KIRE_LM_LEFT_HEEL, KIRE_LM_RIGHT_HEEL, buf), toe = low_percentile(c, KIRE_LM_LEFT_FOOT_INDEX, KIRE_LM_RIGHT_FOOT_INDEX, buf);
     double lift = fmin(fmax(heel - toe, 0), 0.10);
     for (int i = 0; i < c->n; i++) {
-        c->P[i * N33 + BP_LTOE].y += lift;
-        c->P[i * N33 + BP_RTOE].y += lift;
+        c->P[i * N33 + KIRE_LM_LEFT_FOOT_INDEX].y += lift;
+        c->P[i * N33 + KIRE_LM_RIGHT_FOOT_INDEX].y += lift;
     }
     return heel - KIRE_HEEL_ABOVE_SOLE;
 }
@@ -311,7 +311,7 @@ static double body_pixels(const clip *c, double *buf)
     int m = 0;
     for (int i = 0; i < c->n; i++) {
         if (!c->present[i]) continue;
-        const float *ls = c->px[i * N33 + BP_LSH], *rs = c->px[i * N33 + BP_RSH], *lh = c->px[i * N33 + BP_LHIP], *rh = c->px[i * N33 + BP_RHIP];
+        const float *ls = c->px[i * N33 + KIRE_LM_LEFT_SHOULDER], *rs = c->px[i * N33 + KIRE_LM_RIGHT_SHOULDER], *lh = c->px[i * N33 + KIRE_LM_LEFT_HIP], *rh = c->px[i * N33 + KIRE_LM_RIGHT_HIP];
         buf[m++] = hypot(0.5 * (ls[0] + rs[0] - lh[0] - rh[0]), 0.5 * (ls[1] + rs[1] - lh[1] - rh[1]));
     }
     if (!m) return 100;
@@ -386,7 +386,7 @@ static void contact_correction(const clip *c, int k, const uint8_t *on, double f
 static void foot_correction(const clip *c, int side, const uint8_t *on_heel, const uint8_t *on_toe, int ramp, v3 *back,
                             v3 *front, double *weight, v3 *tmp, double *wtmp)
 {
-    int n = c->n, heel = side ? BP_RHEEL : BP_LHEEL, toe = side ? BP_RTOE : BP_LTOE;
+    int n = c->n, heel = side ? KIRE_LM_RIGHT_HEEL : KIRE_LM_LEFT_HEEL, toe = side ? KIRE_LM_RIGHT_FOOT_INDEX : KIRE_LM_LEFT_FOOT_INDEX;
     v3 *ch = tmp, *ct = tmp + n;
     double *wh = wtmp, *wt = wtmp + n;
     contact_correction(c, heel, on_heel, 0, ramp, ch, wh);
@@ -429,7 +429,7 @@ static void root_from_contacts(clip *c, const v3 *back, const double *weight, v3
     kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0, 0, 0, x, work);
     v3 *r = (v3 *)(buf + 13 * (size_t)n); /* 3n doubles */
     for (int i = 0; i < n; i++) {
-        v3 ray = unit(sub(mid(c->P[i * N33 + BP_LHIP], c->P[i * N33 + BP_RHIP]), cam));
+        v3 ray = unit(sub(mid(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]), cam));
         r[i] = mul(ray, dot(V(x[0][i], x[1][i], x[2][i]), ray));
     }
     shift_frames(c, r);
@@ -448,8 +448,8 @@ static int plant_feet(clip *c, double *buf)
     double *weight = wt, *wtmp = wt + 2 * n;
     double body_px = body_pixels(c, buf);
     for (int side = 0; side < 2; side++) {
-        detect_contact(c, side ? BP_RHEEL : BP_LHEEL, 0, body_px, on + (2 * side) * n, buf);
-        detect_contact(c, side ? BP_RTOE : BP_LTOE, 0, body_px, on + (2 * side + 1) * n, buf);
+        detect_contact(c, side ? KIRE_LM_RIGHT_HEEL : KIRE_LM_LEFT_HEEL, 0, body_px, on + (2 * side) * n, buf);
+        detect_contact(c, side ? KIRE_LM_RIGHT_FOOT_INDEX : KIRE_LM_LEFT_FOOT_INDEX, 0, body_px, on + (2 * side + 1) * n, buf);
         for (int i = 0; i < n; i++) frames += on[2 * side * n + i];
     }
     for (int pass = 0; pass < 2; pass++) {
@@ -461,7 +461,7 @@ static int plant_feet(clip *c, double *buf)
             continue;
         }
         for (int side = 0; side < 2; side++) {
-            int heel = side ? BP_RHEEL : BP_LHEEL, toe = side ? BP_RTOE : BP_LTOE, ank = side ? BP_RANK : BP_LANK;
+            int heel = side ? KIRE_LM_RIGHT_HEEL : KIRE_LM_LEFT_HEEL, toe = side ? KIRE_LM_RIGHT_FOOT_INDEX : KIRE_LM_LEFT_FOOT_INDEX, ank = side ? KIRE_LM_RIGHT_ANKLE : KIRE_LM_LEFT_ANKLE;
             for (int i = 0; i < n; i++) {
                 c->P[i * N33 + ank] = add(c->P[i * N33 + ank], back[side * n + i]);
                 c->P[i * N33 + heel] = add(c->P[i * N33 + heel], back[side * n + i]);
@@ -470,7 +470,7 @@ static int plant_feet(clip *c, double *buf)
         }
     }
     for (int side = 0; side < 2; side++) { /* never below the floor */
-        int heel = side ? BP_RHEEL : BP_LHEEL, toe = side ? BP_RTOE : BP_LTOE, ank = side ? BP_RANK : BP_LANK;
+        int heel = side ? KIRE_LM_RIGHT_HEEL : KIRE_LM_LEFT_HEEL, toe = side ? KIRE_LM_RIGHT_FOOT_INDEX : KIRE_LM_LEFT_FOOT_INDEX, ank = side ? KIRE_LM_RIGHT_ANKLE : KIRE_LM_LEFT_ANKLE;
         for (int i = 0; i < n; i++) {
             double lo = fmin(c->P[i * N33 + heel].y, c->P[i * N33 + toe].y) - KIRE_HEEL_ABOVE_SOLE;
             if (lo < 0)

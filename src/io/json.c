@@ -332,3 +332,44 @@ double kire_json_num(const kire_json *j, double dflt)
 {
     return j && j->type == KIRE_JSON_NUMBER ? j->number : dflt;
 }
+
+/* The escape of one byte of a JSON string ("" when it is written as is). */
+static void escape_byte(unsigned char c, char esc[8])
+{
+    if (c == '"' || c == '\\') snprintf(esc, 8, "\\%c", c);
+    else if (c < 0x20) snprintf(esc, 8, "\\u%04x", c);
+    else esc[0] = '\0';
+}
+
+size_t kire_json_quote(const char *s, char *out, size_t cap)
+{
+    size_t n = 0;
+#define PUT(ch)                          \
+    do {                                 \
+        if (n + 1 < cap) out[n] = (ch);  \
+        n++;                             \
+    } while (0)
+    PUT('"');
+    for (const unsigned char *c = (const unsigned char *)s; *c; c++) {
+        char esc[8];
+        escape_byte(*c, esc);
+        if (!esc[0]) PUT((char)*c);
+        for (const char *e = esc; *e; e++) PUT(*e);
+    }
+    PUT('"');
+#undef PUT
+    if (cap) out[n < cap ? n : cap - 1] = '\0';
+    return n;
+}
+
+void kire_json_write_string(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *c = (const unsigned char *)s; *c; c++) {
+        char esc[8];
+        escape_byte(*c, esc);
+        if (esc[0]) fputs(esc, f);
+        else fputc(*c, f);
+    }
+    fputc('"', f);
+}

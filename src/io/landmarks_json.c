@@ -55,16 +55,6 @@ void kire_landmarks_free(kire_landmarks *lm)
     memset(lm, 0, sizeof *lm);
 }
 
-static void json_string(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
-        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
-        else if (*p < 0x20) fprintf(f, "\\u%04x", *p);
-        else fputc(*p, f);
-    }
-    fputc('"', f);
-}
 
 kire_status kire_landmarks_writer_open(kire_landmarks_writer *w, const char *path, const kire_landmarks_meta *meta,
                                        int overwrite, kire_error *err)
@@ -74,16 +64,16 @@ kire_status kire_landmarks_writer_open(kire_landmarks_writer *w, const char *pat
     if (st) return st;
     FILE *f = w->file.f;
     fprintf(f, "{\n\"format\": \"kire-landmarks\",\n\"version\": 1,\n\"source\": ");
-    json_string(f, meta->source ? meta->source : "");
+    kire_json_write_string(f, meta->source ? meta->source : "");
     fprintf(f, ",\n\"model\": ");
-    json_string(f, meta->model ? meta->model : "");
+    kire_json_write_string(f, meta->model ? meta->model : "");
     fprintf(f, ",\n\"width\": %d,\n\"height\": %d,\n\"fps\": %.6g,\n", meta->width, meta->height, meta->fps);
     fprintf(f, "\"image_units\": \"pixels (x right, y down; z relative to the hips, in x's scale)\",\n");
     fprintf(f, "\"world_units\": \"metres (origin at the hip centre; x right, y down, z away from the camera)\",\n");
     fprintf(f, "\"landmark_names\": [");
     for (int k = 0; k < KIRE_POSE_N; k++) {
         if (k) fputs(", ", f);
-        json_string(f, kire_landmark_names[k]);
+        kire_json_write_string(f, kire_landmark_names[k]);
     }
     fprintf(f, "],\n\"frames\": [");
     return KIRE_OK;

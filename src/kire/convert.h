@@ -10,8 +10,8 @@
 #include "kire.h"
 
 #include "kire/emphasis.h"
-#include "kire/fit.h"
 #include "kire/landmarks.h"
+#include "kire/motion.h"
 #include "kire/mmd.h"
 
 #ifdef __cplusplus

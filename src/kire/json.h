@@ -8,6 +8,7 @@
 #include "kire.h"
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "kire/error.h"
 
@@ -37,6 +38,9 @@ void kire_json_free(kire_json *j);
 const kire_json *kire_json_get(const kire_json *obj, const char *key);
 /* i-th element of an array, or NULL. */
 const kire_json *kire_json_at(const kire_json *arr, size_t i);
+/* Writes s to f as a JSON string (kire_json_quote's escapes). */
+void kire_json_write_string(FILE *f, const char *s);
+
 /* Number value, or dflt when j is not a number. */
 double kire_json_num(const kire_json *j, double dflt);
 

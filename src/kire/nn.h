@@ -166,6 +166,8 @@ float *kire_nn_input(kire_nn_session *s, int i);
 const float *kire_nn_output(const kire_nn_session *s, int i);
 kire_status kire_nn_run(kire_nn_session *s, kire_error *err);
 kire_nn_backend kire_nn_session_backend(const kire_nn_session *s);
+/* Why a KIRE_NN_AUTO session runs the reference kernels (XNNPACK's refusal), or "". */
+const char *kire_nn_session_fallback(const kire_nn_session *s);
 const char *kire_nn_backend_name(kire_nn_backend b);
 /* The CPUs this process may run on (its affinity mask), at least 1. */
 int kire_cpus_available(void);

@@ -37,6 +37,9 @@ kire_status kire_pose_process(kire_pose *p, const kire_image *rgb, double t, kir
 /* Per-call timings of the last frame (ms): detector, landmark model. */
 void kire_pose_last_timing(const kire_pose *p, double *detector_ms, double *landmark_ms);
 const kire_nn_model *kire_pose_landmark_model(const kire_pose *p);
+/* The kernels the landmark model runs on ("xnnpack", "reference"); *fallback
+ * (may be NULL) gets why AUTO fell back to the reference kernels, or "". */
+const char *kire_pose_backend(const kire_pose *p, const char **fallback);
 const kire_nn_model *kire_pose_detector_model(const kire_pose *p);
 
 #ifdef __cplusplus

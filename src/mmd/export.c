@@ -19,7 +19,8 @@
  * unit; by default Kire's leg length over the model's), and turns with the
  * foot, so the model's own leg IK puts the feet where Kire planted them.
  */
-#include "kire/fit.h"
+#include "kire/landmarks.h"
+#include "kire/motion.h"
 #include "kire/mmd.h"
 
 #include <math.h>

@@ -7,6 +7,7 @@
 
 #include <sched.h>
 #include <stdlib.h>
+#include <stdio.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -17,6 +18,7 @@ struct kire_nn_session {
     int *in_xnn;         /* per operator */
     nn_xnn *xnn;
     kire_nn_backend backend;
+    char fallback[KIRE_ERROR_MSG_MAX]; /* why AUTO ran the reference kernels, "" if it did not */
 };
 
 int kire_cpus_available(void)
@@ -93,6 +95,7 @@ kire_status kire_nn_session_create(const kire_nn_model *m, const kire_nn_opts *o
             s->backend = KIRE_NN_XNNPACK;
         } else {
             memset(s->in_xnn, 0, (size_t)m->n_ops * sizeof *s->in_xnn);
+            snprintf(s->fallback, sizeof s->fallback, "%s", xe.msg);
             if (o.backend == KIRE_NN_XNNPACK) {
                 if (err) *err = xe;
                 kire_nn_session_free(s);
@@ -131,6 +134,8 @@ const float *kire_nn_output(const kire_nn_session *s, int i)
 }
 
 kire_nn_backend kire_nn_session_backend(const kire_nn_session *s) { return s->backend; }
+
+const char *kire_nn_session_fallback(const kire_nn_session *s) { return s->fallback; }
 
 kire_status kire_nn_run(kire_nn_session *s, kire_error *err)
 {

@@ -159,6 +159,12 @@ void kire_pose_last_timing(const kire_pose *p, double *det_ms, double *lm_ms)
     if (lm_ms) *lm_ms = p->t_lm_ms;
 }
 const kire_nn_model *kire_pose_landmark_model(const kire_pose *p) { return p->lm_model; }
+
+const char *kire_pose_backend(const kire_pose *p, const char **fallback)
+{
+    if (fallback) *fallback = kire_nn_session_fallback(p->lm);
+    return kire_nn_backend_name(kire_nn_session_backend(p->lm));
+}
 const kire_nn_model *kire_pose_detector_model(const kire_pose *p) { return p->det_model; }
 
 static float sigmoid(float v) { return 1.0f / (1.0f + expf(-v)); }
@@ -227,7 +233,7 @@ static void refine(const float *heat, int k, float *x, float *y)
     }
 }
 
-static void segmentation(kire_pose *p, const kire_image *img, const kire_rect *roi, const float *logits)
+static kire_status segmentation(kire_pose *p, const kire_image *img, const kire_rect *roi, const float *logits, kire_error *err)
 {
     int W = img->width, H = img->height;
     if (p->mask_w != W || p->mask_h != H || !p->mask) {
@@ -242,7 +248,7 @@ static void segmentation(kire_pose *p, const kire_image *img, const kire_rect *r
             free(p->mask);
             free(p->prev_mask);
             p->mask = p->prev_mask = NULL;
-            return;
+            return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory for a %dx%d segmentation mask", W, H);
         }
     }
     const int N = POSE_LM_SIZE;
@@ -271,6 +277,7 @@ static void segmentation(kire_pose *p, const kire_image *img, const kire_rect *r
     }
     memcpy(p->prev_mask, p->mask, (size_t)W * H * sizeof(float));
     p->have_prev_mask = 1;
+    return KIRE_OK;
 }
 
 static void lost(kire_pose *p)
@@ -396,7 +403,8 @@ kire_status kire_pose_process(kire_pose *p, const kire_image *img, double t, kir
     p->last_seen = roi;
     p->last_seen_t = t;
     if (p->opts.enable_segmentation) {
-        segmentation(p, img, &roi, kire_nn_output(p->lm, p->out_seg));
+        st = segmentation(p, img, &roi, kire_nn_output(p->lm, p->out_seg), err);
+        if (st) return st;
         out->mask = p->mask;
     }
     out->present = 1;

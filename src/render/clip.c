@@ -4,7 +4,8 @@
  * true 3D joints, their projections) and the true motion as BVH.
  */
 #include "kire/bvh.h"
-#include "kire/fit.h"
+#include "kire/landmarks.h"
+#include "kire/motion.h"
 #include "kire/io.h"
 #include "kire/render.h"
 #include "kire/video.h"

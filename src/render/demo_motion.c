@@ -4,7 +4,8 @@
  * overhead and a side step. Defined by smooth functions of time, so any
  * length and frame rate can be made; the choreography repeats every 4 s.
  */
-#include "kire/fit.h"
+#include "kire/landmarks.h"
+#include "kire/motion.h"
 #include "kire/render.h"
 
 #include <math.h>

@@ -5,7 +5,8 @@
  * dots, nose, mouth), a shirt whose colour differs from the skin, trousers,
  * shoes, contrast with the room.
  */
-#include "kire/fit.h"
+#include "kire/landmarks.h"
+#include "kire/motion.h"
 #include "kire/render.h"
 
 #include <math.h>

@@ -4,7 +4,7 @@
  * spread; and readers turning truth files, BVH and landmark files into one
  * joint track in camera axes.
  */
-#include "kire/score.h"
+#include "kire.h"
 #include "kire/bvh.h"
 #include "kire/json.h"
 #include "kire/landmarks.h"
@@ -403,8 +403,15 @@ kire_status kire_track3d_from_landmarks(const char *path, kire_track3d *t, kire_
         kire_landmarks_free(&lm);
         return st;
     }
-    static const int bp[KIRE_SCORE_J][2] = {{23, 24}, {-1, -1}, {11, 12}, {7, 8}, {11, 11}, {12, 12}, {13, 13}, {14, 14},
-                                            {15, 15}, {16, 16}, {23, 23}, {24, 24}, {25, 25}, {26, 26}, {27, 27}, {28, 28}};
+    /* Each score joint as the midpoint of two landmarks (the same one twice: that landmark). */
+    static const int bp[KIRE_SCORE_J][2] = {
+        {KIRE_LM_LEFT_HIP, KIRE_LM_RIGHT_HIP}, {-1, -1}, {KIRE_LM_LEFT_SHOULDER, KIRE_LM_RIGHT_SHOULDER},
+        {KIRE_LM_LEFT_EAR, KIRE_LM_RIGHT_EAR}, {KIRE_LM_LEFT_SHOULDER, KIRE_LM_LEFT_SHOULDER},
+        {KIRE_LM_RIGHT_SHOULDER, KIRE_LM_RIGHT_SHOULDER}, {KIRE_LM_LEFT_ELBOW, KIRE_LM_LEFT_ELBOW},
+        {KIRE_LM_RIGHT_ELBOW, KIRE_LM_RIGHT_ELBOW}, {KIRE_LM_LEFT_WRIST, KIRE_LM_LEFT_WRIST},
+        {KIRE_LM_RIGHT_WRIST, KIRE_LM_RIGHT_WRIST}, {KIRE_LM_LEFT_HIP, KIRE_LM_LEFT_HIP}, {KIRE_LM_RIGHT_HIP, KIRE_LM_RIGHT_HIP},
+        {KIRE_LM_LEFT_KNEE, KIRE_LM_LEFT_KNEE}, {KIRE_LM_RIGHT_KNEE, KIRE_LM_RIGHT_KNEE},
+        {KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_ANKLE}, {KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_ANKLE}};
     for (int f = 0; f < lm.n_frames; f++) {
         t->valid[f] = lm.present[f];
         for (int k = 0; k < KIRE_SCORE_J; k++) {

@@ -6,6 +6,7 @@
 #include "kire/landmarks.h"
 #include "kire/video.h"
 
+#include <stdio.h>
 #include <string.h>
 
 void kire_track_opts_default(kire_track_opts *o)
@@ -35,6 +36,9 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
     const kire_video_info *info = kire_video_get_info(v);
     if (info->is_image) o.pose.static_image_mode = 1;
     if ((st = kire_pose_create(&o.pose, &pose, err))) goto done;
+    const char *note;
+    s.backend = kire_pose_backend(pose, &note);
+    snprintf(s.backend_note, sizeof s.backend_note, "%s", note);
     if (o.landmarks_out) {
         kire_landmarks_meta meta = {path, info->width, info->height, info->fps, kire_pose_model_name(o.pose.model)};
         if ((st = kire_landmarks_writer_open(&json, o.landmarks_out, &meta, o.overwrite, err))) goto done;

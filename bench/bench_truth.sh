@@ -20,7 +20,7 @@ cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 KIRE="$ROOT/$BUILD/kire"
 # Renders are cached: re-rendered only when the renderer's sources change.
-key=$(cat src/render/*.c include/kire/render.h | sha256sum | cut -c1-16)
+key=$(cat src/render/*.c src/kire/render.h | sha256sum | cut -c1-16)
 CACHE="$BUILD/bench-cache/$key"
 mkdir -p "$CACHE"
 T=$(mktemp -d)

@@ -486,7 +486,8 @@ typedef struct kire_fit_info {
  * timeline) or, with trim, the first frame with a person; frames before the
  * first and after the last with a person hold the nearest pose; gaps are
  * bridged. opts and info may be NULL. KIRE_ERR_NO_PERSON when no frame has
- * a person, KIRE_ERR_ARG for bad options, KIRE_ERR_NOMEM. */
+ * a person, KIRE_ERR_ARG for bad options or landmarks without width,
+ * height and fps, KIRE_ERR_NOMEM. */
 KIRE_API kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts, kire_motion *out,
                             kire_fit_info *info, kire_error *err);
 /* Any humanoid motion (joints named as Kire, Mixamo, CMU, Daz, Bandai

@@ -230,6 +230,14 @@ static void test_fit_gaps_and_no_person(void **state)
     kire_motion_free(&full);
     free(wp);
     kire_motion_free(&m);
+    /* Landmarks filled by hand without the video's size: refused, not guessed. */
+    lm.width = 0;
+    assert_int_equal(kire_fit_motion(&lm, NULL, &m, &info, &err), KIRE_ERR_ARG);
+    assert_non_null(strstr(err.msg, "width, height and fps"));
+    lm.width = 640;
+    lm.fps = 0;
+    assert_int_equal(kire_fit_motion(&lm, NULL, &m, &info, &err), KIRE_ERR_ARG);
+    lm.fps = 30;
     for (int f = 0; f < 60; f++) lm.present[f] = 0;
     assert_int_equal(kire_fit_motion(&lm, NULL, &m, &info, &err), KIRE_ERR_NO_PERSON);
     assert_non_null(strstr(err.msg, "no person"));

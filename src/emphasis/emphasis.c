@@ -119,13 +119,12 @@ static kire_status apply_holds(const kire_motion *in, const kire_limb *limbs, co
     const int J = in->skel.n_joints, F = in->n_frames;
     float *wp = malloc((size_t)F * J * 3 * sizeof(float)), *traj = malloc((size_t)F * 3 * sizeof(float));
     double *rate = malloc((size_t)(F > 1 ? F : 2) * sizeof(double)); /* output frames per input frame, per interval */
-    if (!wp || !traj || !rate) {
+    if (!wp || !traj || !rate || kire_motion_fk(in, wp, NULL)) {
         free(wp);
         free(traj);
         free(rate);
         return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     }
-    kire_motion_fk(in, wp, NULL);
     for (int f = 0; f < F; f++) rate[f] = 1.0;
     int still = (int)lround(o->blocks.still_seconds / in->frame_time);
     if (still < 1) still = 1;

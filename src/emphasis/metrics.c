@@ -221,12 +221,10 @@ kire_status kire_emphasis_measure(const kire_emphasis_report *rep, const kire_mo
     float *rec = malloc((size_t)F * 3 * sizeof(float));
     double *buf = malloc((size_t)(F + 1) * 4 * sizeof(double));
     kire_status st = KIRE_OK;
-    if (!pi || !po || !ti || !to || !rec || !buf) {
+    if (!pi || !po || !ti || !to || !rec || !buf || kire_motion_fk(in, pi, NULL) || kire_motion_fk(out, po, NULL)) {
         st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
         goto done;
     }
-    kire_motion_fk(in, pi, NULL);
-    kire_motion_fk(out, po, NULL);
     for (size_t i = 0; i < nfj; i++) m->max_strength_change_m = fmax(m->max_strength_change_m, d3(&pi[i * 3], &po[i * 3]));
     for (int l = 0; l < KIRE_LIMB_COUNT; l++) {
         const kire_limb_report *lr = &rep->limb[l];

@@ -354,12 +354,11 @@ static kire_status ankle_floor(const kire_motion *m, const bones *b, double *flo
     int nout = m->n_frames;
     float *wp = malloc((size_t)nout * J * 3 * sizeof(float));
     double *low = malloc((size_t)nout * sizeof *low);
-    if (!wp || !low) {
+    if (!wp || !low || kire_motion_fk(m, wp, NULL)) {
         free(wp);
         free(low);
         return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     }
-    kire_motion_fk(m, wp, NULL);
     for (int k = 0; k < nout; k++) {
         double lo = 1e30;
         static const int feet[2] = {KIRE_J_LFOOT, KIRE_J_RFOOT};
@@ -408,6 +407,12 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
     else kire_fit_opts_default(&o);
     kire_fit_info fi;
     memset(&fi, 0, sizeof fi);
+    /* The camera and the timeline come from these: never guessed. */
+    if (lm->width <= 0 || lm->height <= 0 || !(lm->fps > 0 && lm->fps <= 1000))
+        return kire_error_set(err, KIRE_ERR_ARG,
+                              "landmarks without their video's size and rate (%dx%d px, %g fps): set width, height and fps "
+                              "of the kire_landmarks (kire_track_video and kire_landmarks_read_json do)",
+                              lm->width, lm->height, lm->fps);
     int n = 0;
     for (int f = 0; f < lm->n_frames; f++) n += lm->present[f] != 0;
     if (n == 0)
@@ -437,7 +442,7 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
     bones b;
     estimate_bones(lm, fr, n, &b, buf);
     if ((st = kire_skeleton_make(&b, &sk, err))) goto done;
-    int W_img = lm->width > 0 ? lm->width : 640, H_img = lm->height > 0 ? lm->height : 480;
+    int W_img = lm->width, H_img = lm->height;
     kire_fit_camera cam = {(W_img > H_img ? W_img : H_img) / 2.0 / tan(o.fov_deg * M_PI / 360.0), W_img / 2.0, H_img / 2.0};
     fi.cx = cam.cx;
     fi.cy = cam.cy;
@@ -449,7 +454,7 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
     }
     /* Uniform output frames: the video's timeline from its first decoded frame (time 0, or --start),
      * or the person's stretch, with trim. */
-    double fps = o.fps > 0 ? o.fps : (lm->fps > 0 ? lm->fps : 30);
+    double fps = o.fps > 0 ? o.fps : lm->fps;
     double t_first = lm->time[0] < 0.5 / fps ? 0 : lm->time[0];
     double t0 = o.trim ? S.t[0] : t_first, t1 = o.trim ? S.t[S.n - 1] : fmax(lm->time[lm->n_frames - 1], S.t[S.n - 1]);
     if (t0 > S.t[0]) t0 = S.t[0];

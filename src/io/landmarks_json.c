@@ -133,6 +133,7 @@ kire_status kire_landmarks_read_json(const char *path, kire_landmarks *lm, kire_
     lm->width = (int)kire_json_num(kire_json_get(j, "width"), 0);
     lm->height = (int)kire_json_num(kire_json_get(j, "height"), 0);
     lm->fps = kire_json_num(kire_json_get(j, "fps"), 30);
+    if (!(lm->fps > 0)) lm->fps = 30; /* a still image's file: the tracker's own rate for it */
     for (size_t i = 0; i < frames->n && !st; i++) {
         const kire_json *fr = &frames->child[i];
         kire_pose_result r;

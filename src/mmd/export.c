@@ -372,7 +372,10 @@ kire_status kire_mmd_from_motion(const kire_motion *m, const kire_mmd_model *mod
         goto done;
     }
     kire_motion_fk(&m30, wp, wr);
-    kire_motion_fk(&rest, rp, NULL);
+    if (kire_motion_fk(&rest, rp, NULL)) {
+        st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory for the rest pose");
+        goto done;
+    }
     for (int j = 0; j < KIRE_J_COUNT; j++) memcpy(&kr[j * 3], &rp[map[j] * 3], 3 * sizeof(float));
     if ((st = make_plan(model, kr, &o, &p, err))) goto done;
     /* Kire's rest stands on the floor (Y = 0, as MMD's), hips over the origin: its toe

@@ -273,10 +273,8 @@ kire_status kire_vmd_compare(const kire_mmd_model *model, const kire_vmd *a, con
     }
     const int J = ma.skel.n_joints, F = ma.n_frames < mb.n_frames ? ma.n_frames : mb.n_frames;
     float *pa = malloc((size_t)ma.n_frames * J * 3 * sizeof(float)), *pb = malloc((size_t)mb.n_frames * J * 3 * sizeof(float));
-    if (!pa || !pb) st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    if (!pa || !pb || kire_motion_fk(&ma, pa, NULL) || kire_motion_fk(&mb, pb, NULL)) st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     else {
-        kire_motion_fk(&ma, pa, NULL);
-        kire_motion_fk(&mb, pb, NULL);
         static const char *const ends[] = {"左手首", "右手首", "左足ＩＫ", "右足ＩＫ", "左足首", "右足首"};
         for (int e = 0; e < 6; e++) {
             int j = kire_skeleton_find(&ma.skel, ends[e]);

@@ -25,9 +25,9 @@ static void text(cairo_t *cr, double x, double y, double size, const char *s)
     cairo_show_text(cr, s);
 }
 
-static void fk_traj(const kire_motion *m, const kire_limb_report *lr, float *wp, float *traj)
+static void fk_traj(const kire_motion *m, const kire_limb_report *lr, float *wp, float *wr, float *traj)
 {
-    kire_motion_fk(m, wp, NULL);
+    kire_motion_fk(m, wp, wr); /* both buffers given: it cannot fail */
     kire_limb_trajectory(m, wp, &lr->limb, lr->is_hand, traj);
 }
 
@@ -145,10 +145,10 @@ kire_status kire_plot_blocks(const char *png_path, int overwrite, const char *ti
     kire_status st = kire_atomic_open(&af, png_path, overwrite, err);
     if (st) return st;
     float *wp = malloc((size_t)F * J * 3 * sizeof(float)), *ti = malloc((size_t)F * 3 * sizeof(float)),
-          *to = malloc((size_t)F * 3 * sizeof(float));
+          *to = malloc((size_t)F * 3 * sizeof(float)), *wr = malloc((size_t)F * J * 4 * sizeof(float));
     cairo_surface_t *surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
     cairo_t *cr = cairo_create(surf);
-    if (!wp || !ti || !to || cairo_status(cr) != CAIRO_STATUS_SUCCESS) {
+    if (!wp || !ti || !to || !wr || cairo_status(cr) != CAIRO_STATUS_SUCCESS) {
         st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory for the plot");
         goto done;
     }
@@ -177,7 +177,7 @@ kire_status kire_plot_blocks(const char *png_path, int overwrite, const char *ti
     for (int l = 0; l < KIRE_LIMB_COUNT; l++) {
         const kire_limb_report *lr = &rep->limb[l];
         if (!lr->found) continue;
-        fk_traj(in, lr, wp, ti);
+        fk_traj(in, lr, wp, wr, ti);
         panel_blocks(cr, 20 + l * 395, 45, 380, 400, kire_limb_names[l], lr, ti, w0, span);
     }
     /* Thumbnails of frames where the right hand's blocks start and end. */
@@ -221,8 +221,8 @@ kire_status kire_plot_blocks(const char *png_path, int overwrite, const char *ti
     /* Fig. 4: the right hand (else the first limb found): control-point frames and speed. */
     if (l4 < KIRE_LIMB_COUNT) {
         const kire_limb_report *lr = &rep->limb[l4];
-        fk_traj(in, lr, wp, ti);
-        fk_traj(out, lr, wp, to);
+        fk_traj(in, lr, wp, wr, ti);
+        fk_traj(out, lr, wp, wr, to);
         double x0 = 60, x1 = W - 30, y0 = ty + 10, y1 = H - 40;
         double sx = (x1 - x0) / fmax(span - 1, 1);
         char buf[200];
@@ -305,6 +305,7 @@ done:
     if (cr) cairo_destroy(cr);
     if (surf) cairo_surface_destroy(surf);
     free(wp);
+    free(wr);
     free(ti);
     free(to);
     if (st) kire_atomic_abort(&af);

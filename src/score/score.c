@@ -374,7 +374,12 @@ kire_status kire_track3d_from_bvh(const char *path, kire_track3d *t, kire_error 
         kire_motion_free(&m);
         return st ? st : kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     }
-    kire_motion_fk(&m, wp, NULL);
+    if (kire_motion_fk(&m, wp, NULL)) {
+        free(wp);
+        kire_motion_free(&m);
+        kire_track3d_free(t);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    }
     for (int f = 0; f < m.n_frames; f++) {
         for (int k = 0; k < KIRE_SCORE_J; k++) {
             if (k == S_SPINE) continue;

@@ -299,6 +299,157 @@ static int valid_out(int in, int k, int s, int d, int *out)
 
 static int is4d(const kire_nn_tensor *t) { return t->rank == 4 && t->dims[0] == 1; }
 
+/* CONV_2D and DEPTHWISE_CONV_2D operator k: operands, shapes and geometry (kernel sizes, padding, FLOPs kept in op and m). */
+static kire_status check_conv(kire_nn_model *m, int k, kire_nn_op *op, kire_nn_tensor *x, kire_nn_tensor *y, kire_error *err)
+{
+    kire_status st;
+    CHECK(op->n_in >= 2 && op->in[1] >= 0, "conv %d: no filter", k);
+    kire_nn_tensor *w = &m->tensors[op->in[1]];
+    if ((st = const_to_f32(w, err))) return st;
+    CHECK(is4d(x) && is4d(y) && w->rank == 4, "conv %d: tensors must be 4-D NHWC", k);
+    int C = x->dims[3], O = y->dims[3], KH = w->dims[1], KW = w->dims[2];
+    if (op->code == KIRE_OP_CONV_2D) {
+        CHECK(w->dims[0] == O && w->dims[3] == C, "conv %d: filter shape does not match channels", k);
+    } else {
+        CHECK(w->dims[0] == 1 && w->dims[3] == O && O % C == 0, "depthwise conv %d: filter shape mismatch", k);
+        op->depth_multiplier = O / C;
+    }
+    if (op->n_in >= 3 && op->in[2] >= 0) {
+        kire_nn_tensor *b = &m->tensors[op->in[2]];
+        if ((st = const_to_f32(b, err))) return st;
+        CHECK(b->count == (size_t)O, "conv %d: bias size mismatch", k);
+    }
+    CHECK(op->stride_h <= 64 && op->stride_w <= 64 && op->dilation_h <= 64 && op->dilation_w <= 64,
+          "conv %d: stride/dilation out of range", k);
+    int oh, ow;
+    if (op->padding == KIRE_PAD_SAME) {
+        CHECK(same_pad(x->dims[1], KH, op->stride_h, op->dilation_h, &op->pad_top, &op->pad_bottom, &oh) &&
+              same_pad(x->dims[2], KW, op->stride_w, op->dilation_w, &op->pad_left, &op->pad_right, &ow),
+              "conv %d: bad geometry", k);
+    } else {
+        op->pad_top = op->pad_bottom = op->pad_left = op->pad_right = 0;
+        CHECK(valid_out(x->dims[1], KH, op->stride_h, op->dilation_h, &oh) &&
+              valid_out(x->dims[2], KW, op->stride_w, op->dilation_w, &ow), "conv %d: kernel larger than input", k);
+    }
+    CHECK(y->dims[1] == oh && y->dims[2] == ow, "conv %d: output shape mismatch", k);
+    op->filter_h = KH;
+    op->filter_w = KW;
+    double macs = (double)oh * ow * O * KH * KW * (op->code == KIRE_OP_CONV_2D ? C : 1);
+    m->flops += 2 * macs;
+    
+    return KIRE_OK;
+}
+
+/* MAX_POOL_2D operator k: operands, shapes and geometry (kernel sizes, padding, FLOPs kept in op and m). */
+static kire_status check_max_pool(kire_nn_model *m, int k, kire_nn_op *op, kire_nn_tensor *x, kire_nn_tensor *y, kire_error *err)
+{
+    CHECK(is4d(x) && is4d(y) && x->dims[3] == y->dims[3], "max pool %d: shape mismatch", k);
+    CHECK(op->filter_h >= 1 && op->filter_w >= 1 && op->filter_h <= 64 && op->filter_w <= 64 &&
+          op->stride_h <= 64 && op->stride_w <= 64, "max pool %d: bad window", k);
+    int oh, ow;
+    if (op->padding == KIRE_PAD_SAME) {
+        CHECK(same_pad(x->dims[1], op->filter_h, op->stride_h, 1, &op->pad_top, &op->pad_bottom, &oh) &&
+              same_pad(x->dims[2], op->filter_w, op->stride_w, 1, &op->pad_left, &op->pad_right, &ow),
+              "max pool %d: bad geometry", k);
+    } else {
+        op->pad_top = op->pad_bottom = op->pad_left = op->pad_right = 0;
+        CHECK(valid_out(x->dims[1], op->filter_h, op->stride_h, 1, &oh) &&
+              valid_out(x->dims[2], op->filter_w, op->stride_w, 1, &ow), "max pool %d: window larger than input", k);
+    }
+    CHECK(y->dims[1] == oh && y->dims[2] == ow, "max pool %d: output shape mismatch", k);
+    
+    return KIRE_OK;
+}
+
+/* add operator k: operands, shapes and geometry (kernel sizes, padding, FLOPs kept in op and m). */
+static kire_status check_add(kire_nn_model *m, int k, kire_nn_op *op, kire_nn_tensor *x, kire_nn_tensor *y, kire_error *err)
+{
+    kire_status st;
+    CHECK(op->n_in == 2 && op->in[1] >= 0, "add %d: needs two inputs", k);
+    kire_nn_tensor *b = &m->tensors[op->in[1]];
+    if (b->is_const && (st = const_to_f32(b, err))) return st;
+    if (x->is_const && (st = const_to_f32(x, err))) return st;
+    CHECK(b->type == KIRE_NN_F32 || b->is_const, "add %d: input type", k);
+    CHECK(x->rank <= y->rank && b->rank <= y->rank, "add %d: rank mismatch", k);
+    for (int d = 0; d < y->rank; d++) {
+        int ax = d - (y->rank - x->rank), bx = d - (y->rank - b->rank);
+        int da = ax >= 0 ? x->dims[ax] : 1, db = bx >= 0 ? b->dims[bx] : 1;
+        int want = da > db ? da : db;
+        CHECK((da == want || da == 1) && (db == want || db == 1) && y->dims[d] == want,
+              "add %d: shapes do not broadcast", k);
+    }
+    
+    return KIRE_OK;
+}
+
+/* pad operator k: operands, shapes and geometry (kernel sizes, padding, FLOPs kept in op and m). */
+static kire_status check_pad(kire_nn_model *m, int k, kire_nn_op *op, kire_nn_tensor *x, kire_nn_tensor *y, kire_error *err)
+{
+    kire_status st;
+    CHECK(op->n_in >= 2 && op->in[1] >= 0, "pad %d: no paddings", k);
+    kire_nn_tensor *p = &m->tensors[op->in[1]];
+    if ((st = const_to_i32(p, err))) return st;
+    CHECK(p->count == (size_t)(2 * x->rank) && x->rank == y->rank, "pad %d: paddings shape", k);
+    for (int d = 0; d < x->rank; d++) {
+        int a = p->i32[2 * d], b = p->i32[2 * d + 1];
+        CHECK(a >= 0 && b >= 0 && a <= 4096 && b <= 4096 && y->dims[d] == x->dims[d] + a + b,
+              "pad %d: output shape mismatch", k);
+        op->pads[d][0] = a;
+        op->pads[d][1] = b;
+    }
+    
+    return KIRE_OK;
+}
+
+/* resize operator k: operands, shapes and geometry (kernel sizes, padding, FLOPs kept in op and m). */
+static kire_status check_resize(kire_nn_model *m, int k, kire_nn_op *op, kire_nn_tensor *x, kire_nn_tensor *y, kire_error *err)
+{
+    kire_status st;
+    CHECK(is4d(x) && is4d(y) && x->dims[3] == y->dims[3], "resize %d: shape mismatch", k);
+    if (op->n_in >= 2 && op->in[1] >= 0) {
+        kire_nn_tensor *s = &m->tensors[op->in[1]];
+        if ((st = const_to_i32(s, err))) return st;
+        CHECK(s->count == 2 && s->i32[0] == y->dims[1] && s->i32[1] == y->dims[2], "resize %d: size mismatch", k);
+    }
+    CHECK(!(op->align_corners && op->half_pixel_centers), "resize %d: align_corners with half_pixel_centers", k);
+    
+    return KIRE_OK;
+}
+
+/* depth_to_space operator k: operands, shapes and geometry (kernel sizes, padding, FLOPs kept in op and m). */
+static kire_status check_depth_to_space(kire_nn_model *m, int k, kire_nn_op *op, kire_nn_tensor *x, kire_nn_tensor *y, kire_error *err)
+{
+    int b = op->block_size;
+    CHECK(is4d(x) && is4d(y) && b >= 1 && b <= 64, "depth-to-space %d: bad block size", k);
+    CHECK(x->dims[3] % (b * b) == 0 && y->dims[1] == x->dims[1] * b && y->dims[2] == x->dims[2] * b &&
+          y->dims[3] == x->dims[3] / (b * b), "depth-to-space %d: shape mismatch", k);
+    
+    return KIRE_OK;
+}
+
+/* concat operator k: operands, shapes and geometry (kernel sizes, padding, FLOPs kept in op and m). */
+static kire_status check_concat(kire_nn_model *m, int k, kire_nn_op *op, kire_nn_tensor *x, kire_nn_tensor *y, kire_error *err)
+{
+    kire_status st;
+    int r = y->rank;
+    int axis = op->axis < 0 ? op->axis + r : op->axis;
+    CHECK(axis >= 0 && axis < r, "concat %d: bad axis", k);
+    op->axis = axis;
+    int sum = 0;
+    for (int i = 0; i < op->n_in; i++) {
+        CHECK(op->in[i] >= 0, "concat %d: missing input", k);
+        kire_nn_tensor *t = &m->tensors[op->in[i]];
+        CHECK(t->rank == r && t->type == KIRE_NN_F32, "concat %d: rank mismatch", k);
+        if (t->is_const && (st = const_to_f32(t, err))) return st;
+        for (int d = 0; d < r; d++)
+            if (d != axis) CHECK(t->dims[d] == y->dims[d], "concat %d: shape mismatch", k);
+        sum += t->dims[axis];
+    }
+    CHECK(sum == y->dims[axis], "concat %d: output size mismatch", k);
+    
+    return KIRE_OK;
+}
+
 static kire_status validate_op(kire_nn_model *m, int k, kire_error *err)
 {
     kire_nn_op *op = &m->ops[k];
@@ -312,136 +463,26 @@ static kire_status validate_op(kire_nn_model *m, int k, kire_error *err)
     CHECK(!y->is_const, "operator %d writes a constant tensor", k);
     CHECK(x->type == KIRE_NN_F32 && y->type == KIRE_NN_F32, "operator %d: only float32 activations are supported", k);
     CHECK((int)op->act >= 0 && op->act <= KIRE_ACT_RELU6, "operator %d: unsupported fused activation %d", k, (int)op->act);
-    kire_status st;
+    kire_status st = KIRE_OK;
     switch (op->code) {
     case KIRE_OP_CONV_2D:
-    case KIRE_OP_DEPTHWISE_CONV_2D: {
-        CHECK(op->n_in >= 2 && op->in[1] >= 0, "conv %d: no filter", k);
-        kire_nn_tensor *w = &m->tensors[op->in[1]];
-        if ((st = const_to_f32(w, err))) return st;
-        CHECK(is4d(x) && is4d(y) && w->rank == 4, "conv %d: tensors must be 4-D NHWC", k);
-        int C = x->dims[3], O = y->dims[3], KH = w->dims[1], KW = w->dims[2];
-        if (op->code == KIRE_OP_CONV_2D) {
-            CHECK(w->dims[0] == O && w->dims[3] == C, "conv %d: filter shape does not match channels", k);
-        } else {
-            CHECK(w->dims[0] == 1 && w->dims[3] == O && O % C == 0, "depthwise conv %d: filter shape mismatch", k);
-            op->depth_multiplier = O / C;
-        }
-        if (op->n_in >= 3 && op->in[2] >= 0) {
-            kire_nn_tensor *b = &m->tensors[op->in[2]];
-            if ((st = const_to_f32(b, err))) return st;
-            CHECK(b->count == (size_t)O, "conv %d: bias size mismatch", k);
-        }
-        CHECK(op->stride_h <= 64 && op->stride_w <= 64 && op->dilation_h <= 64 && op->dilation_w <= 64,
-              "conv %d: stride/dilation out of range", k);
-        int oh, ow;
-        if (op->padding == KIRE_PAD_SAME) {
-            CHECK(same_pad(x->dims[1], KH, op->stride_h, op->dilation_h, &op->pad_top, &op->pad_bottom, &oh) &&
-                  same_pad(x->dims[2], KW, op->stride_w, op->dilation_w, &op->pad_left, &op->pad_right, &ow),
-                  "conv %d: bad geometry", k);
-        } else {
-            op->pad_top = op->pad_bottom = op->pad_left = op->pad_right = 0;
-            CHECK(valid_out(x->dims[1], KH, op->stride_h, op->dilation_h, &oh) &&
-                  valid_out(x->dims[2], KW, op->stride_w, op->dilation_w, &ow), "conv %d: kernel larger than input", k);
-        }
-        CHECK(y->dims[1] == oh && y->dims[2] == ow, "conv %d: output shape mismatch", k);
-        op->filter_h = KH;
-        op->filter_w = KW;
-        double macs = (double)oh * ow * O * KH * KW * (op->code == KIRE_OP_CONV_2D ? C : 1);
-        m->flops += 2 * macs;
-        break;
-    }
-    case KIRE_OP_MAX_POOL_2D: {
-        CHECK(is4d(x) && is4d(y) && x->dims[3] == y->dims[3], "max pool %d: shape mismatch", k);
-        CHECK(op->filter_h >= 1 && op->filter_w >= 1 && op->filter_h <= 64 && op->filter_w <= 64 &&
-              op->stride_h <= 64 && op->stride_w <= 64, "max pool %d: bad window", k);
-        int oh, ow;
-        if (op->padding == KIRE_PAD_SAME) {
-            CHECK(same_pad(x->dims[1], op->filter_h, op->stride_h, 1, &op->pad_top, &op->pad_bottom, &oh) &&
-                  same_pad(x->dims[2], op->filter_w, op->stride_w, 1, &op->pad_left, &op->pad_right, &ow),
-                  "max pool %d: bad geometry", k);
-        } else {
-            op->pad_top = op->pad_bottom = op->pad_left = op->pad_right = 0;
-            CHECK(valid_out(x->dims[1], op->filter_h, op->stride_h, 1, &oh) &&
-                  valid_out(x->dims[2], op->filter_w, op->stride_w, 1, &ow), "max pool %d: window larger than input", k);
-        }
-        CHECK(y->dims[1] == oh && y->dims[2] == ow, "max pool %d: output shape mismatch", k);
-        break;
-    }
-    case KIRE_OP_ADD: {
-        CHECK(op->n_in == 2 && op->in[1] >= 0, "add %d: needs two inputs", k);
-        kire_nn_tensor *b = &m->tensors[op->in[1]];
-        if (b->is_const && (st = const_to_f32(b, err))) return st;
-        if (x->is_const && (st = const_to_f32(x, err))) return st;
-        CHECK(b->type == KIRE_NN_F32 || b->is_const, "add %d: input type", k);
-        CHECK(x->rank <= y->rank && b->rank <= y->rank, "add %d: rank mismatch", k);
-        for (int d = 0; d < y->rank; d++) {
-            int ax = d - (y->rank - x->rank), bx = d - (y->rank - b->rank);
-            int da = ax >= 0 ? x->dims[ax] : 1, db = bx >= 0 ? b->dims[bx] : 1;
-            int want = da > db ? da : db;
-            CHECK((da == want || da == 1) && (db == want || db == 1) && y->dims[d] == want,
-                  "add %d: shapes do not broadcast", k);
-        }
-        break;
-    }
-    case KIRE_OP_PAD: {
-        CHECK(op->n_in >= 2 && op->in[1] >= 0, "pad %d: no paddings", k);
-        kire_nn_tensor *p = &m->tensors[op->in[1]];
-        if ((st = const_to_i32(p, err))) return st;
-        CHECK(p->count == (size_t)(2 * x->rank) && x->rank == y->rank, "pad %d: paddings shape", k);
-        for (int d = 0; d < x->rank; d++) {
-            int a = p->i32[2 * d], b = p->i32[2 * d + 1];
-            CHECK(a >= 0 && b >= 0 && a <= 4096 && b <= 4096 && y->dims[d] == x->dims[d] + a + b,
-                  "pad %d: output shape mismatch", k);
-            op->pads[d][0] = a;
-            op->pads[d][1] = b;
-        }
-        break;
-    }
-    case KIRE_OP_RESIZE_BILINEAR: {
-        CHECK(is4d(x) && is4d(y) && x->dims[3] == y->dims[3], "resize %d: shape mismatch", k);
-        if (op->n_in >= 2 && op->in[1] >= 0) {
-            kire_nn_tensor *s = &m->tensors[op->in[1]];
-            if ((st = const_to_i32(s, err))) return st;
-            CHECK(s->count == 2 && s->i32[0] == y->dims[1] && s->i32[1] == y->dims[2], "resize %d: size mismatch", k);
-        }
-        CHECK(!(op->align_corners && op->half_pixel_centers), "resize %d: align_corners with half_pixel_centers", k);
-        break;
-    }
+    case KIRE_OP_DEPTHWISE_CONV_2D: st = check_conv(m, k, op, x, y, err); break;
+    case KIRE_OP_MAX_POOL_2D: st = check_max_pool(m, k, op, x, y, err); break;
+    case KIRE_OP_ADD: st = check_add(m, k, op, x, y, err); break;
+    case KIRE_OP_PAD: st = check_pad(m, k, op, x, y, err); break;
+    case KIRE_OP_RESIZE_BILINEAR: st = check_resize(m, k, op, x, y, err); break;
     case KIRE_OP_RESHAPE:
         CHECK(x->count == y->count, "reshape %d: element count changes", k);
         break;
     case KIRE_OP_LOGISTIC:
         CHECK(x->count == y->count && x->rank == y->rank, "logistic %d: shape mismatch", k);
         break;
-    case KIRE_OP_DEPTH_TO_SPACE: {
-        int b = op->block_size;
-        CHECK(is4d(x) && is4d(y) && b >= 1 && b <= 64, "depth-to-space %d: bad block size", k);
-        CHECK(x->dims[3] % (b * b) == 0 && y->dims[1] == x->dims[1] * b && y->dims[2] == x->dims[2] * b &&
-              y->dims[3] == x->dims[3] / (b * b), "depth-to-space %d: shape mismatch", k);
-        break;
-    }
-    case KIRE_OP_CONCATENATION: {
-        int r = y->rank;
-        int axis = op->axis < 0 ? op->axis + r : op->axis;
-        CHECK(axis >= 0 && axis < r, "concat %d: bad axis", k);
-        op->axis = axis;
-        int sum = 0;
-        for (int i = 0; i < op->n_in; i++) {
-            CHECK(op->in[i] >= 0, "concat %d: missing input", k);
-            kire_nn_tensor *t = &m->tensors[op->in[i]];
-            CHECK(t->rank == r && t->type == KIRE_NN_F32, "concat %d: rank mismatch", k);
-            if (t->is_const && (st = const_to_f32(t, err))) return st;
-            for (int d = 0; d < r; d++)
-                if (d != axis) CHECK(t->dims[d] == y->dims[d], "concat %d: shape mismatch", k);
-            sum += t->dims[axis];
-        }
-        CHECK(sum == y->dims[axis], "concat %d: output size mismatch", k);
-        break;
-    }
+    case KIRE_OP_DEPTH_TO_SPACE: st = check_depth_to_space(m, k, op, x, y, err); break;
+    case KIRE_OP_CONCATENATION: st = check_concat(m, k, op, x, y, err); break;
     default:
         return kire_error_set(err, KIRE_ERR_UNSUPPORTED, "operator %d: opcode %d is not supported", k, (int)op->code);
     }
+    if (st) return st;
     /* Only the constant operands above may be constant; the main input must be computed or a graph input. */
     if (op->code != KIRE_OP_ADD && op->code != KIRE_OP_CONCATENATION)
         CHECK(!x->is_const, "operator %d: constant main input is not supported", k);

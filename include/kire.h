@@ -20,10 +20,11 @@
  *  - Options: each stage takes an options struct; fill it with its
  *    `_default` function first, then change fields. A NULL options
  *    pointer means the defaults.
- *  - Ownership: a struct filled by the library (kire_motion, kire_landmarks,
- *    kire_vmd, reports) owns its arrays; release it with its `_free`
- *    function, which accepts a zeroed or already-freed struct. Outputs
- *    are zeroed first, so `_free` is safe after a failed call too.
+ *  - Ownership: one verb pair for every life cycle: what owns memory is
+ *    made by an `_alloc` (or a reader, `_read`, or a stage that fills an
+ *    output struct) and released by its `_free`, which accepts a zeroed
+ *    or already-freed struct. Outputs are zeroed first, so `_free` is
+ *    safe after a failed call too. Nothing is reference-counted.
  *  - Units and axes: metres, seconds, radians; Kire's world is
  *    right-handed, Y up, the floor at Y = 0, a character facing the camera
  *    faces +Z with its left side at +X. File units (BVH centimetres, MMD
@@ -463,14 +464,26 @@ typedef struct kire_fit_opts {
 /* Fills o with the defaults above. */
 KIRE_API void kire_fit_opts_default(kire_fit_opts *o);
 
+/* A pinhole camera, the one camera type of Kire (the fit's, the renderer's):
+ * a world point p (metres) goes to camera axes q = R (p - pos) (x right,
+ * y down, z forward) and to pixels (f q.x / q.z + cx, f q.y / q.z + cy). */
+typedef struct kire_camera {
+    int width, height;     /* image size, pixels */
+    double f, cx, cy;      /* focal length and principal point, pixels */
+    double pos[3];         /* camera centre in the world (m) */
+    double R[3][3];        /* world -> camera rotation, R[row][col] */
+} kire_camera;
+
+/* Projects world point p (metres) to pixels px (x right, y down); returns 0
+ * (px untouched) when p is not in front of the camera, else 1. */
+KIRE_API int kire_camera_project(const kire_camera *c, const float p[3], float px[2]);
+
 /* What the fit found, and the camera it used. */
 typedef struct kire_fit_info {
     int first_frame, last_frame;   /* source frames with a person: first and last */
     int frames_with_person;
     double start_time;             /* source time (s) of output frame 0 */
-    double focal_px;               /* pinhole camera used for the root */
-    double cx, cy;                 /* principal point (px) */
-    float cam_pos[3];              /* camera centre in the motion's world (m); it looks along -Z, Y up */
+    kire_camera camera;            /* the source camera in the motion's world: level, looking along -Z, Y up */
     double root_travel;            /* path length of the hips over the floor (m) */
     double height;                 /* standing height estimate (m) */
     int swaps_repaired;            /* frames whose left/right labels were swapped back */
@@ -495,9 +508,6 @@ KIRE_API kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_op
  * proportions, by positions, turned about Y to face +Z at frame 0.
  * KIRE_ERR_UNSUPPORTED when arms, legs or head cannot be named. */
 KIRE_API kire_status kire_fit_retarget(const kire_motion *src, kire_motion *out, kire_error *err);
-/* Projects a world point p (metres) of the fitted motion into source-image
- * pixels px (x right, y down) through the fit's camera. */
-KIRE_API void kire_fit_project(const kire_fit_info *info, const float p[3], float px[2]);
 
 /* ======================================================================
  * Motion blocks (seed method, section 3): hand and foot trajectories cut
@@ -960,8 +970,8 @@ KIRE_API void kire_convert_opts_default(kire_convert_opts *o);
 /* A kire_convert_opts on the heap, filled with the defaults: for callers
  * that cannot lay out the struct themselves (Python ctypes, other
  * languages), with kire_convert_opts_set. Release with kire_convert_opts_free. */
-KIRE_API kire_status kire_convert_opts_create(kire_convert_opts **out, kire_error *err);
-/* Releases an options struct from kire_convert_opts_create (NULL is fine). */
+KIRE_API kire_status kire_convert_opts_alloc(kire_convert_opts **out, kire_error *err);
+/* Releases an options struct from kire_convert_opts_alloc (NULL is fine). */
 KIRE_API void kire_convert_opts_free(kire_convert_opts *o);
 /* Sets o->track.progress and progress_user (for callers that cannot reach
  * the struct's fields): fn is called every few frames; non-zero cancels. */

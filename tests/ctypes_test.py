@@ -17,7 +17,7 @@ class Progress(ctypes.Structure):
 
 PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(Progress))
 lib.kire_version.restype = ctypes.c_char_p
-lib.kire_convert_opts_create.argtypes = [ctypes.POINTER(ctypes.c_void_p), ctypes.POINTER(Error)]
+lib.kire_convert_opts_alloc.argtypes = [ctypes.POINTER(ctypes.c_void_p), ctypes.POINTER(Error)]
 lib.kire_convert_opts_set.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_char_p, ctypes.POINTER(Error)]
 lib.kire_convert_opts_free.argtypes = [ctypes.c_void_p]
 lib.kire_convert.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.POINTER(Error)]
@@ -31,7 +31,7 @@ def check(what, ok):
 check("kire_version() is 0.x: %s" % lib.kire_version().decode(), lib.kire_version().startswith(b"0."))
 err = Error()
 opts = ctypes.c_void_p()
-check("kire_convert_opts_create", lib.kire_convert_opts_create(ctypes.byref(opts), ctypes.byref(err)) == 0)
+check("kire_convert_opts_alloc", lib.kire_convert_opts_alloc(ctypes.byref(opts), ctypes.byref(err)) == 0)
 check("strength 1.5 accepted", lib.kire_convert_opts_set(opts, b"strength", b"1.5", ctypes.byref(err)) == 0)
 check("strength 9 refused, naming the range",
       lib.kire_convert_opts_set(opts, b"strength", b"9", ctypes.byref(err)) == 1 and b"between 0 and 3" in err.msg)

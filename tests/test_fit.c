@@ -144,7 +144,7 @@ static void test_fit_recovers_joints(void **state)
     /* The hips travel 0.5 m/s for 3 s to the right; the floor is at the feet. */
     double dx = m.local_pos[(size_t)(n - 1) * J * 3] - m.local_pos[0];
     print_message("root moved %.3f m (expected 1.483), travel %.3f m, camera at %.2f %.2f %.2f\n", dx, info.root_travel,
-                  info.cam_pos[0], info.cam_pos[1], info.cam_pos[2]);
+                  info.camera.pos[0], info.camera.pos[1], info.camera.pos[2]);
     assert_near(dx, 0.5 * (n - 1) / 30.0, 0.05);
     double lowest = 1e9;
     for (int k = 0; k < n; k++) lowest = fmin(lowest, wp[((size_t)k * J + KIRE_J_LFOOT) * 3 + 1]);
@@ -152,7 +152,7 @@ static void test_fit_recovers_joints(void **state)
     /* The camera fit reprojects the hips onto their image position. */
     for (int k = 0; k < n; k += 10) {
         float px[2];
-        kire_fit_project(&info, &wp[(size_t)k * J * 3], px);
+        assert_true(kire_camera_project(&info.camera, &wp[(size_t)k * J * 3], px));
         const float *l = &lm.image[(size_t)k * KIRE_POSE_N * 5 + 23 * 5], *r = &lm.image[(size_t)k * KIRE_POSE_N * 5 + 24 * 5];
         assert_near(px[0], 0.5 * (l[0] + r[0]), 2.0);
         assert_near(px[1], 0.5 * (l[1] + r[1]), 2.0);

@@ -48,7 +48,7 @@ def library():
         except OSError:
             continue
         lib.kire_version.restype = ctypes.c_char_p
-        lib.kire_convert_opts_create.argtypes = [ctypes.POINTER(ctypes.c_void_p), ctypes.POINTER(_Error)]
+        lib.kire_convert_opts_alloc.argtypes = [ctypes.POINTER(ctypes.c_void_p), ctypes.POINTER(_Error)]
         lib.kire_convert_opts_set.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_char_p, ctypes.POINTER(_Error)]
         lib.kire_convert_opts_free.argtypes = [ctypes.c_void_p]
         lib.kire_convert_opts_progress.argtypes = [ctypes.c_void_p, _PROGRESS_FN, ctypes.c_void_p]
@@ -103,7 +103,7 @@ class Job:
         self.used = "libkire " + lib.kire_version().decode()
         err = _Error()
         opts = ctypes.c_void_p()
-        if lib.kire_convert_opts_create(ctypes.byref(opts), ctypes.byref(err)):
+        if lib.kire_convert_opts_alloc(ctypes.byref(opts), ctypes.byref(err)):
             self.error = err.msg.decode(errors="replace")
             return
         keep = []  # string values are kept by pointer: alive until kire_convert returns

@@ -35,15 +35,11 @@ void kire_draw_skeleton(kire_image *img, const kire_motion *m, const float *wp, 
         const char *nm = m->skel.name[j];
         const uint8_t *c = strstr(nm, "Left") ? left : strstr(nm, "Right") ? right : mid_c;
         float a[2], b[2];
-        kire_fit_project(fit, &wp[((size_t)k * J + j) * 3], b);
-        if (p >= 0) {
-            kire_fit_project(fit, &wp[((size_t)k * J + p) * 3], a);
+        if (!kire_camera_project(&fit->camera, &wp[((size_t)k * J + j) * 3], b)) continue; /* behind the camera */
+        if (p >= 0 && kire_camera_project(&fit->camera, &wp[((size_t)k * J + p) * 3], a))
             kire_draw_line(img, a[0], a[1], b[0], b[1], 2.5f * scale, c);
-        }
-        if (m->skel.has_end[j]) {
-            kire_fit_project(fit, &ep[((size_t)k * J + j) * 3], a);
+        if (m->skel.has_end[j] && kire_camera_project(&fit->camera, &ep[((size_t)k * J + j) * 3], a))
             kire_draw_line(img, b[0], b[1], a[0], a[1], 2.0f * scale, c);
-        }
         kire_draw_disc(img, b[0], b[1], 3.0f * scale, c);
     }
 }
@@ -130,7 +126,7 @@ static kire_status reprojection_error(const kire_motion *m, const kire_landmarks
         if (!lm->present[f] || fabs(lm->time[f] - t) > 0.5 * m->frame_time + 1e-6) continue;
         for (int p = 0; p < 12; p++) {
             float px[2];
-            kire_fit_project(fit, &wp[((size_t)k * J + pairs[p][1]) * 3], px);
+            if (!kire_camera_project(&fit->camera, &wp[((size_t)k * J + pairs[p][1]) * 3], px)) continue;
             const float *l = &lm->image[((size_t)f * KIRE_POSE_N + pairs[p][0]) * 5];
             sum += hypot(px[0] - l[0], px[1] - l[1]);
             n++;

@@ -190,7 +190,7 @@ kire_status kire_convert_opts_set(kire_convert_opts *o, const char *name, const 
     return st;
 }
 
-kire_status kire_convert_opts_create(kire_convert_opts **out, kire_error *err)
+kire_status kire_convert_opts_alloc(kire_convert_opts **out, kire_error *err)
 {
     *out = malloc(sizeof **out);
     if (!*out) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");

@@ -239,13 +239,6 @@ kire_status kire_skeleton_make(const kire_body *b, kire_skeleton *s, kire_error 
     return KIRE_OK;
 }
 
-void kire_fit_project(const kire_fit_info *info, const float p[3], float px[2])
-{
-    double cxm = p[0] - info->cam_pos[0], cym = -(p[1] - info->cam_pos[1]), czm = -(p[2] - info->cam_pos[2]);
-    if (czm < 1e-3) czm = 1e-3;
-    px[0] = (float)(info->focal_px * cxm / czm + info->cx);
-    px[1] = (float)(info->focal_px * cym / czm + info->cy);
-}
 
 /* Pose samples at source times, before resampling: world rotations and the
  * hips' world position (X right, Y up, Z toward the camera). */
@@ -392,9 +385,9 @@ static void place_origin(kire_motion *out, const kire_fit_opts *o, double floor_
             travel += hypot(root[0] - pr[0], root[2] - pr[2]);
         }
     }
-    fi->cam_pos[0] = (float)-x0;
-    fi->cam_pos[1] = (float)(cam_y - floor_y);
-    fi->cam_pos[2] = (float)-z0;
+    fi->camera.pos[0] = -x0;
+    fi->camera.pos[1] = cam_y - floor_y;
+    fi->camera.pos[2] = -z0;
     fi->root_travel = travel;
 }
 
@@ -444,9 +437,8 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
     if ((st = kire_skeleton_make(&b, &sk, err))) goto done;
     int W_img = lm->width, H_img = lm->height;
     kire_fit_camera cam = {(W_img > H_img ? W_img : H_img) / 2.0 / tan(o.fov_deg * M_PI / 360.0), W_img / 2.0, H_img / 2.0};
-    fi.cx = cam.cx;
-    fi.cy = cam.cy;
-    fi.focal_px = cam.focal;
+    /* Level: camera x = world X, camera y (down) = -Y, camera z (forward) = -Z. */
+    fi.camera = (kire_camera){W_img, H_img, cam.focal, cam.cx, cam.cy, {0, 0, 0}, {{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}};
     if (o.solver == KIRE_FIT_CLIP) {
         if ((st = clip_samples(lm, first, last, &sk, &cam, &o, &S, &fi, err))) goto done;
     } else {

@@ -20,18 +20,9 @@
 extern "C" {
 #endif
 
-typedef struct kire_camera {
-    int width, height;
-    double f, cx, cy;      /* pixels */
-    double pos[3];         /* camera centre in the world (m) */
-    double R[3][3];        /* world -> camera rotation */
-} kire_camera;
-
 /* A camera at pos looking at target, Y up, horizontal field of view fov_deg. */
 void kire_camera_look_at(kire_camera *c, int width, int height, double fov_deg, const double pos[3],
                          const double target[3]);
-/* World point to pixels; returns 0 if behind the camera. */
-int kire_camera_project(const kire_camera *c, const float p[3], float px[2]);
 
 typedef struct kire_raster {
     kire_image img;        /* owned */

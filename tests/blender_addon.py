@@ -24,6 +24,8 @@ if glb:
     bpy.context.view_layer.objects.active = target
 result = bpy.ops.import_anim.kire_video(filepath=video, strength=float(strength), apply_to_selected=bool(glb))
 print("KIRE_ADDON result", result)
+import kire_import.kire_lib
+print("KIRE_ADDON backend", kire_import.kire_lib.backend_name())
 arm = target or bpy.context.view_layer.objects.active
 sc = bpy.context.scene
 print("KIRE_ADDON armature %s bones %d frames %d-%d fps %d" % (arm.name, len(arm.data.bones), sc.frame_start, sc.frame_end,

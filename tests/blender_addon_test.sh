@@ -19,6 +19,7 @@ export BLENDER_USER_SCRIPTS="$T/scripts" BLENDER_USER_CONFIG="$T/config"
 pass=0; failn=0
 check() { if eval "$2"; then pass=$((pass+1)); else echo "FAIL: $1"; failn=$((failn+1)); fi; }
 "$SRC/scripts/blender_addon_zip.sh" "$T/kire_blender.zip" >/dev/null || exit 1
+"$SRC/scripts/blender_addon_zip.sh" "$T/kire_bundled.zip" "$LIB" >/dev/null || exit 1
 "$KIRE" render-demo -o "$T/d.mp4" --seconds 2 -q && "$KIRE" convert "$T/d.mp4" -o "$T/d.bvh" --strength 1.5 -q || exit 1
 "$FK" "$T/d.bvh" 0 20 45 | sort > "$T/kire.txt"
 FRAMES=0,20,45
@@ -30,10 +31,16 @@ compare() {
     awk '{d=sqrt(($2-$5)^2+($3-$6)^2+($4-$7)^2); if (d>w) w=d; n++} END {printf "%d %.6f", n, w}'
 }
 n=$(wc -l < "$T/kire.txt")
-for how in library program; do
-  if [[ $how == library ]]; then env=(KIRE_LIBRARY="$LIB"); else env=(KIRE_LIBRARY=/nonexistent/libkire.so KIRE_BIN="$KIRE"); fi
-  (cd "$T" && env "${env[@]}" timeout 300 blender -b --python "$SRC/tests/blender_addon.py" -- "$T/kire_blender.zip" "$T/d.mp4" 1.5 $FRAMES) \
+for how in library program bundled; do
+  zip="$T/kire_blender.zip"
+  case $how in
+    library) env=(KIRE_LIBRARY="$LIB") ;;
+    program) env=(KIRE_LIBRARY=/nonexistent/libkire.so KIRE_BIN="$KIRE") ;;
+    bundled) env=(-u KIRE_LIBRARY -u KIRE_BIN PATH=/usr/bin:/bin); zip="$T/kire_bundled.zip" ;;  # the zip's own libkire and models
+  esac
+  (cd "$T" && env "${env[@]}" timeout 300 blender -b --python "$SRC/tests/blender_addon.py" -- "$zip" "$T/d.mp4" 1.5 $FRAMES) \
     > "$T/$how.log" 2>&1
+  echo "$how: $(grep -m1 'KIRE_ADDON backend' "$T/$how.log")"
   check "the add-on ran through the $how ($(grep -m1 'KIRE_ADDON result' "$T/$how.log"))" 'grep -q "KIRE_ADDON result {.FINISHED.}" "$T/$how.log"'
   check "an armature of 21 bones at 30 fps ($how)" 'grep -q "bones 21 .*fps 30" "$T/$how.log"'
   w=$(compare "$T/$how.log")

@@ -947,7 +947,7 @@ enum { KIRE_VMD_KEYS_EVERY_FRAME = 0, KIRE_VMD_KEYS_BLOCKS };
 
 /* Everything kire_convert does, with its side outputs. */
 typedef struct kire_convert_opts {
-    kire_track_opts track;       /* pose model, start/end, progress (its landmarks_out: see below) */
+    kire_track_opts track;       /* pose model, start/end, progress (its landmarks_out as landmarks_out below) */
     kire_fit_opts fit;           /* field of view, solver, smoothing */
     const char *landmarks_out;   /* optional landmark JSON path */
     const char *overlay_out;     /* optional overlay video path (.mp4, .m4v, .mov, .mkv, .avi) */

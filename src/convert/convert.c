@@ -99,8 +99,8 @@ done:
     return st;
 }
 
-/* How well the fitted skeleton, seen through the fit's camera, lies on the image landmarks. */
-/* Mean pixel distance of the fitted limb joints from their image landmarks (*px; NaN when no frame has both). */
+/* How well the fitted skeleton, seen through the fit's camera, lies on the image landmarks: the mean
+ * pixel distance of the limb joints from their landmarks (*px_out; NaN when no frame has both). */
 static kire_status reprojection_error(const kire_motion *m, const kire_landmarks *lm, const kire_fit_info *fit, double *px_out,
                                       kire_error *err)
 {
@@ -291,6 +291,7 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     kire_convert_opts o;
     if (opts) o = *opts;
     else kire_convert_opts_default(&o);
+    if (!o.landmarks_out) o.landmarks_out = o.track.landmarks_out; /* either field names the landmark JSON */
     kire_convert_summary s;
     memset(&s, 0, sizeof s);
     double t_start = kire_clock_seconds();

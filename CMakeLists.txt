@@ -76,10 +76,20 @@ if(KIRE_SHARED)
   install(TARGETS kire_shared LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endif()
 
-# The command line: a user of kire.h only (no src/ on its include path).
+# The command line: a user of kire.h only (no src/ on its include path);
+# with libmicrohttpd it also carries Kire Studio (src/studio/, the page in studio/).
 add_executable(kire_cli src/cli/main.c)
 set_target_properties(kire_cli PROPERTIES OUTPUT_NAME kire)
 target_link_libraries(kire_cli PRIVATE kire)
+pkg_check_modules(MHD IMPORTED_TARGET libmicrohttpd)
+if(MHD_FOUND)
+  target_sources(kire_cli PRIVATE src/studio/server.c src/studio/jobs.c)
+  target_link_libraries(kire_cli PRIVATE PkgConfig::MHD)
+  target_compile_definitions(kire_cli PRIVATE KIRE_HAVE_STUDIO=1 KIRE_STUDIO_DIR_DEFAULT="${CMAKE_SOURCE_DIR}/studio")
+  message(STATUS "Kire Studio: libmicrohttpd ${MHD_VERSION}")
+else()
+  message(WARNING "libmicrohttpd not found: kire studio is not built (apt-get install libmicrohttpd-dev)")
+endif()
 
 # cmake --install: the program, both libraries, kire.h, kire.pc, kire.1, the models.
 set(KIRE_PC_REQUIRES "libavformat libavcodec libswscale libavutil")
@@ -97,6 +107,15 @@ install(FILES include/kire.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${CMAKE_BINARY_DIR}/kire.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES data/kire.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/models FILES_MATCHING PATTERN "*.tflite")
+if(MHD_FOUND)
+  install(FILES studio/index.html studio/studio.js studio/studio.css DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio)
+  install(FILES studio/node_modules/three/build/three.module.js studio/node_modules/three/build/three.core.js
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio/node_modules/three/build OPTIONAL)
+  install(FILES studio/node_modules/three/examples/jsm/loaders/BVHLoader.js
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio/node_modules/three/examples/jsm/loaders OPTIONAL)
+  install(FILES studio/node_modules/three/examples/jsm/controls/OrbitControls.js
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio/node_modules/three/examples/jsm/controls OPTIONAL)
+endif()
 
 add_executable(kire_bench bench/bench_pose.c)
 target_link_libraries(kire_bench PRIVATE kire)

@@ -977,6 +977,14 @@ KIRE_API void kire_convert_opts_free(kire_convert_opts *o);
  * the struct's fields): fn is called every few frames; non-zero cancels. */
 KIRE_API void kire_convert_opts_progress(kire_convert_opts *o, kire_progress_fn fn, void *user);
 
+/* Applies a settings file, one JSON object of settings by name
+ * ({"preset": "snappy", "strength": 1.5, "no-penetration": true}), to o,
+ * as kire_convert_opts_set would in the file's order. Kire Studio writes
+ * these; `kire convert --settings FILE` reads them. Settings that name
+ * files (paths, limbs) are refused: they go on the command line.
+ * KIRE_ERR_IO, KIRE_ERR_FORMAT naming the key, or what _set says. */
+KIRE_API kire_status kire_convert_opts_load(kire_convert_opts *o, const char *path, kire_error *err);
+
 /* Groups of settings, by the stage they belong to (kire_convert_option.group). */
 enum { KIRE_OPTS_TRACK = 1, KIRE_OPTS_FIT = 2, KIRE_OPTS_OUTPUT = 4, KIRE_OPTS_MMD = 8, KIRE_OPTS_EMPHASIS = 16 };
 
@@ -1030,6 +1038,13 @@ KIRE_API kire_status kire_convert(const char *input, const char *out, const kire
  * retargeted onto Kire's first (kire_fit_retarget). */
 KIRE_API kire_status kire_convert_bvh(const char *input, const char *out, const kire_convert_opts *opts,
                              kire_convert_summary *sum, kire_error *err);
+/* kire_convert's stages after the fit, on a motion fitted already
+ * (kire_motion_from_video with opts' track and fit settings): in place,
+ * emphasis and penetration prevention, then the BVH or VMD written to out
+ * atomically: the same bytes kire_convert writes for that video and opts.
+ * fitted is not changed, so one fit serves many settings (Kire Studio). */
+KIRE_API kire_status kire_convert_motion(const kire_motion *fitted, const char *out, const kire_convert_opts *opts,
+                                         kire_convert_summary *sum, kire_error *err);
 /* Video to fitted motion in memory (kire_convert's first two stages): out
  * as kire_fit_motion's; info and sum may be NULL. */
 KIRE_API kire_status kire_motion_from_video(const char *input, const kire_track_opts *track, const kire_fit_opts *fit,

@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 
 APT_PKGS=(cmake make gcc pkg-config ca-certificates
           libavformat-dev libavcodec-dev libswscale-dev libavutil-dev ffmpeg
-          libxnnpack-dev libpthreadpool-dev libcmocka-dev libcairo2-dev time valgrind)
+          libxnnpack-dev libpthreadpool-dev libcmocka-dev libcairo2-dev libmicrohttpd-dev time valgrind)
 command -v npm >/dev/null 2>&1 || APT_PKGS+=(nodejs npm)
 [[ "${1:-}" == "--tests" ]] && APT_PKGS+=(chromium parallel python3)
 
@@ -59,6 +59,13 @@ if ! models_ok; then
     mv "models/$f.part" "models/$f"
   done
   echo "setup: models installed in models/" >&2
+fi
+
+# ---- Kire Studio's page: three.js from npm (pinned in studio/package.json), served by kire studio ----
+if [[ ! -f studio/node_modules/three/build/three.module.js ]]; then
+  echo "setup: fetching three.js for Kire Studio (npm)" >&2
+  (cd studio && npm install --silent --no-audit --no-fund --no-package-lock >/dev/null) ||
+    echo "setup: npm install in studio/ failed; kire studio will say so" >&2
 fi
 
 # ---- test-only npm packages (three.js, playwright-core; versions pinned in package.json) ----

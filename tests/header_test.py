@@ -94,8 +94,11 @@ if undocumented:
     fails.append("undocumented in kire.h: " + " ".join(undocumented))
 cli = open(os.path.join(root, "src", "cli", "main.c")).read()
 own = re.findall(r'#include\s+"([^"]+)"', cli)
-if own != ["kire.h"]:
-    fails.append("src/cli/main.c includes %s, not kire.h alone" % own)
+if own[0] != "kire.h" or any(h != "kire.h" and not h.startswith("../studio/") for h in own):
+    fails.append("src/cli/main.c includes %s: kire.h and the program's own studio only, never an internal header" % own)
+studio = "".join(open(os.path.join(root, "src", "studio", f)).read() for f in os.listdir(os.path.join(root, "src", "studio")))
+if re.search(r'#include\s+"kire/', studio):
+    fails.append("src/studio includes an internal header: it must use kire.h alone")
 if os.path.isdir(os.path.join(root, "include", "kire")):
     fails.append("include/kire/ still exists: internal headers belong under src/")
 print("kire.h: %d declarations, %d with a doc comment" % (total, total - len(undocumented)))

@@ -15,6 +15,9 @@
 #include <strings.h>
 
 #include "kire.h"
+#ifdef KIRE_HAVE_STUDIO
+#include "../studio/studio.h" /* the program's own part, over kire.h too */
+#endif
 
 
 
@@ -220,14 +223,15 @@ static int parse_double(const char *s, double *out)
 
 enum {
     C_LANDMARKS = 1 << 0, C_CONVERT = 1 << 1, C_BATCH = 1 << 2, C_BLOCKS = 1 << 3, C_EMPHASIZE = 1 << 4,
-    C_SCORE = 1 << 5, C_RENDER = 1 << 6, C_RESAMPLE = 1 << 7, C_ALL = 0xff
+    C_SCORE = 1 << 5, C_RENDER = 1 << 6, C_RESAMPLE = 1 << 7, C_STUDIO = 1 << 8, C_ALL = 0x1ff
 };
 
 static const struct {
     const char *name;
     unsigned bit;
 } commands[] = {{"landmarks", C_LANDMARKS}, {"convert", C_CONVERT}, {"batch", C_BATCH}, {"blocks", C_BLOCKS},
-                {"emphasize", C_EMPHASIZE}, {"score", C_SCORE}, {"render-demo", C_RENDER}, {"resample", C_RESAMPLE}};
+                {"emphasize", C_EMPHASIZE}, {"score", C_SCORE}, {"render-demo", C_RENDER}, {"resample", C_RESAMPLE},
+                {"studio", C_STUDIO}};
 
 static unsigned command_bit(const char *cmd)
 {
@@ -246,12 +250,15 @@ typedef struct cli_opts {
     int seconds_given;
     double resample_fps;           /* resample */
     kire_convert_opts conv;        /* every pipeline setting */
+    const char *host;              /* studio */
+    int port, no_browser;
+    double max_upload_mb;
     int force, quiet;
 } cli_opts;
 
 typedef enum cli_id {
     O_OUTPUT, O_FORCE, O_QUIET, O_STATS, O_PLOT, O_TRUTH, O_BVH, O_LM_IN, O_MOTION, O_MOTION_START, O_TRUTH_BVH,
-    O_CAMERA_ANGLE, O_SECONDS, O_SIZE, O_RESAMPLE_FPS
+    O_CAMERA_ANGLE, O_SECONDS, O_SIZE, O_RESAMPLE_FPS, O_SETTINGS, O_PORT, O_HOST, O_NO_BROWSER, O_MAX_UPLOAD
 } cli_id;
 
 static const struct cli_opt {
@@ -260,8 +267,8 @@ static const struct cli_opt {
     cli_id id;
     const char *help;
 } cli_table[] = {
-    {"--output", "-o", "PATH", C_ALL & ~(C_BLOCKS | C_SCORE), O_OUTPUT, "output file (batch: an existing folder)"},
-    {"--force", "-f", NULL, C_ALL & ~C_SCORE, O_FORCE, "overwrite an existing output (regular files only)"},
+    {"--output", "-o", "PATH", C_ALL & ~(C_BLOCKS | C_SCORE | C_STUDIO), O_OUTPUT, "output file (batch: an existing folder)"},
+    {"--force", "-f", NULL, C_ALL & ~(C_SCORE | C_STUDIO), O_FORCE, "overwrite an existing output (regular files only)"},
     {"--quiet", "-q", NULL, C_ALL, O_QUIET, "no progress bar or summary"},
     {"--stats", NULL, "OUT.json", C_EMPHASIZE | C_BLOCKS, O_STATS, "the blocks and timing as numbers"},
     {"--plot", NULL, "OUT.png", C_EMPHASIZE | C_BLOCKS, O_PLOT, "the blocks and timing as a picture"},
@@ -275,6 +282,12 @@ static const struct cli_opt {
     {"--seconds", NULL, "S", C_RENDER, O_SECONDS, "length of the clip"},
     {"--size", NULL, "WxH", C_RENDER, O_SIZE, "frame size"},
     {"--fps", NULL, "N", C_RESAMPLE, O_RESAMPLE_FPS, "the new frame rate"},
+    {"--port", NULL, "N", C_STUDIO, O_PORT, "listen on this port (default 8421, or a free one when it is taken)"},
+    {"--host", NULL, "ADDR", C_STUDIO, O_HOST, "listen on this address (default 127.0.0.1: this computer only)"},
+    {"--no-browser", NULL, NULL, C_STUDIO, O_NO_BROWSER, "do not open the page in the browser"},
+    {"--max-upload", NULL, "MB", C_STUDIO, O_MAX_UPLOAD, "largest video the page takes (default 2048 MB)"},
+    {"--settings", NULL, "FILE.json", C_CONVERT | C_BATCH | C_EMPHASIZE | C_BLOCKS, O_SETTINGS,
+     "settings saved by Kire Studio (options after it override it)"},
 };
 
 /* Which commands take a library setting: by its group, with a few exceptions. */
@@ -342,6 +355,21 @@ static int cli_set(cli_opts *o, cli_id id, const char *val)
         o->demo.width = w;
         o->demo.height = h;
         break;
+    case O_PORT:
+        if (cli_number(val, 1, 65535, "--port needs 1..65535, not '%s'", &d) < 0) return 2;
+        o->port = (int)d;
+        break;
+    case O_HOST: o->host = val; break;
+    case O_NO_BROWSER: o->no_browser = 1; break;
+    case O_MAX_UPLOAD:
+        if (cli_number(val, 1, 1e6, "--max-upload needs megabytes (1 or more), not '%s'", &d) < 0) return 2;
+        o->max_upload_mb = d;
+        break;
+    case O_SETTINGS: {
+        kire_error err;
+        if (kire_convert_opts_load(&o->conv, val, &err)) return fail(&err);
+        break;
+    }
     case O_RESAMPLE_FPS:
         if (cli_number(val, 1, 1000, "--fps needs a frame rate from 1 to 1000, not '%s'", &d) < 0) return 2;
         o->resample_fps = d;
@@ -394,7 +422,7 @@ static int parse_args(int argc, char **argv, cli_opts *o)
         int rc;
         if (a[0] == '-' && a[1]) {
             if ((rc = parse_option(argc, argv, &i, o)) >= 0) return rc;
-        } else if (!o->input && !(o->bit & (C_SCORE | C_RENDER))) {
+        } else if (!o->input && !(o->bit & (C_SCORE | C_RENDER | C_STUDIO))) {
             o->input = a;
         } else {
             return usage_error("unexpected argument '%s'", a);
@@ -416,6 +444,7 @@ static void print_command_help(const char *cmd)
         {"blocks", "kire blocks INPUT [--pmx MODEL] [--plot OUT.png] [--stats OUT.json]", "motion blocks of a BVH, VMD or video"},
         {"resample", "kire resample IN.bvh -o OUT.bvh --fps N", "the same motion at another frame rate"},
         {"landmarks", "kire landmarks INPUT -o OUT.json [options]", "3D body landmarks per frame"},
+        {"studio", "kire studio [--port N] [--host ADDR] [--no-browser]", "Kire Studio: a local page to convert, tune and download"},
         {"score", "kire score --truth T.json (--bvh B.bvh | --landmarks L.json)", "errors against ground truth (one JSON object)"},
         {"render-demo",
          "kire render-demo -o OUT.mp4 [--truth T.json] [--truth-bvh T.bvh] [--seconds S] [--size WxH] [--camera-angle DEG] "
@@ -930,6 +959,42 @@ static int cmd_batch(int argc, char **argv)
     return worst;
 }
 
+/* ---- kire studio ---- */
+
+static volatile int g_studio_stop = 0;
+
+static void on_studio_signal(int sig)
+{
+    (void)sig;
+    g_studio_stop = 1;
+}
+
+static int cmd_studio(int argc, char **argv)
+{
+#ifdef KIRE_HAVE_STUDIO
+    cli_opts o;
+    int rc = parse_args(argc, argv, &o);
+    if (rc >= 0) return rc;
+    studio_opts so = {o.host ? o.host : "127.0.0.1", o.port, !o.no_browser, (size_t)((o.max_upload_mb > 0 ? o.max_upload_mb : 2048) * 1048576.0),
+                      64, NULL, o.quiet};
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_studio_signal; /* stop serving, then clean up: the uploads' folder is removed */
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    kire_error err;
+    if (studio_serve(&so, &g_studio_stop, &err)) return fail(&err);
+    if (!o.quiet) fprintf(stderr, "kire studio: stopped; the uploads were removed\n");
+    return 0;
+#else
+    (void)argc;
+    (void)argv;
+    fprintf(stderr, "kire: this kire was built without Kire Studio (install libmicrohttpd-dev and rebuild)\n");
+    return kire_status_exit_code(KIRE_ERR_UNSUPPORTED);
+#endif
+}
+
 static int run_command(int argc, char **argv)
 {
     if (!strcmp(argv[1], "landmarks")) return cmd_landmarks(argc, argv);
@@ -940,6 +1005,7 @@ static int run_command(int argc, char **argv)
     if (!strcmp(argv[1], "blocks")) return cmd_emphasize_or_blocks(argc, argv, 1);
     if (!strcmp(argv[1], "resample")) return cmd_resample(argc, argv);
     if (!strcmp(argv[1], "batch")) return cmd_batch(argc, argv);
+    if (!strcmp(argv[1], "studio")) return cmd_studio(argc, argv);
     return usage_error("unknown command '%s'", argv[1]);
 }
 
@@ -965,6 +1031,7 @@ int main(int argc, char **argv)
         g_batch_mode = 1;
         return run_command(argc, argv);
     }
+    if (!strcmp(argv[1], "studio")) return run_command(argc, argv); /* outputs are the page's downloads */
     /* Every output of any other command is placed together at its end, or none is. */
     kire_output_batch_begin();
     int rc = run_command(argc, argv);

@@ -236,6 +236,56 @@ static kire_status emphasize_for_output(kire_motion *m, const kire_convert_opts 
     return KIRE_OK;
 }
 
+/* The stages after the fit, on m (changed): in place, emphasis and penetration, then the
+ * output written into its temporary af (committed by the caller). */
+static kire_status finish_motion(kire_motion *m, const kire_convert_opts *o, int format, const kire_mmd_model *model,
+                                 const char *out, kire_atomic_file *af, kire_convert_summary *s, kire_error *err)
+{
+    if (o->in_place)
+        for (int k = 0; k < m->n_frames; k++) {
+            m->local_pos[(size_t)k * m->skel.n_joints * 3] = 0;
+            m->local_pos[(size_t)k * m->skel.n_joints * 3 + 2] = 0;
+        }
+    kire_emphasis_report rep;
+    int have_rep = 0;
+    kire_status st = emphasize_for_output(m, o, format, &rep, &have_rep, s, err);
+    if (!st && !(st = kire_atomic_open(af, out, o->overwrite, err)))
+        st = write_output(af->f, m, o, format, model, have_rep ? &rep : NULL, s, err);
+    if (have_rep) kire_emphasis_report_free(&rep);
+    return st;
+}
+
+kire_status kire_convert_motion(const kire_motion *fitted, const char *out, const kire_convert_opts *opts,
+                                kire_convert_summary *sum, kire_error *err)
+{
+    kire_convert_opts o;
+    if (opts) o = *opts;
+    else kire_convert_opts_default(&o);
+    kire_convert_summary s;
+    memset(&s, 0, sizeof s);
+    double t0 = kire_clock_seconds();
+    int format = 0, have_model = 0;
+    kire_mmd_model model;
+    kire_motion m;
+    memset(&m, 0, sizeof m);
+    kire_atomic_file af;
+    memset(&af, 0, sizeof af);
+    kire_status st = kire_output_check(out, o.overwrite, err);
+    if (!st) st = out_format(&o, out, &format, err);
+    if (!st) st = load_model(&o, format, &model, &have_model, err);
+    if (!st) st = kire_motion_copy(&m, fitted, err);
+    if (!st) st = finish_motion(&m, &o, format, have_model ? &model : NULL, out, &af, &s, err);
+    if (!st) st = kire_atomic_commit(&af, err);
+    else kire_atomic_abort(&af);
+    s.out_frames = m.n_frames;
+    s.fps = m.frame_time > 0 ? 1.0 / m.frame_time : 0;
+    s.seconds = kire_clock_seconds() - t0;
+    if (sum) *sum = s;
+    kire_motion_free(&m);
+    if (have_model) kire_mmd_model_free(&model);
+    return st;
+}
+
 kire_status kire_convert_bvh(const char *input, const char *out, const kire_convert_opts *opts, kire_convert_summary *sum,
                              kire_error *err)
 {
@@ -328,18 +378,7 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     }
     if ((st = reprojection_error(&m, &lm, &s.fit, &s.reproj_px, err))) goto fail;
     if (o.overlay_out && (st = write_overlay(input, o.overlay_out, o.overwrite, &o, &m, &s.fit, &overlay, err))) goto fail;
-    if (o.in_place)
-        for (int k = 0; k < m.n_frames; k++) {
-            m.local_pos[(size_t)k * m.skel.n_joints * 3] = 0;
-            m.local_pos[(size_t)k * m.skel.n_joints * 3 + 2] = 0;
-        }
-    kire_emphasis_report rep;
-    int have_rep = 0;
-    if ((st = emphasize_for_output(&m, &o, format, &rep, &have_rep, &s, err))) goto fail;
-    if (!(st = kire_atomic_open(&bvh, bvh_out, o.overwrite, err)))
-        st = write_output(bvh.f, &m, &o, format, have_model ? &model : NULL, have_rep ? &rep : NULL, &s, err);
-    if (have_rep) kire_emphasis_report_free(&rep);
-    if (st) goto fail;
+    if ((st = finish_motion(&m, &o, format, have_model ? &model : NULL, bvh_out, &bvh, &s, err))) goto fail;
     /* Everything succeeded: commit the outputs, all of them or none. */
     if ((st = kire_atomic_commit(&bvh, err))) goto fail;
     if (overlay) {

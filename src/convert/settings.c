@@ -5,8 +5,10 @@
  */
 #include "kire/convert.h"
 #include "kire/error.h"
+#include "kire/json.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
@@ -276,4 +278,38 @@ static kire_status set_ceiling(kire_convert_opts *o, const char *v, kire_error *
         return kire_error_set(err, KIRE_ERR_ARG, "--ceiling is 0 (off) or 1..10 times the input's peak speed, not '%s'", v);
     o->emphasis.ceiling = d;
     return KIRE_OK;
+}
+
+/* ---- settings files ---- */
+
+kire_status kire_convert_opts_load(kire_convert_opts *o, const char *path, kire_error *err)
+{
+    kire_json *j;
+    kire_status st = kire_json_load(path, &j, err);
+    if (st) return st;
+    if (j->type != KIRE_JSON_OBJECT) {
+        kire_json_free(j);
+        return kire_error_set(err, KIRE_ERR_FORMAT, "%s: a settings file is one JSON object {\"strength\": 1.5, ...}", path);
+    }
+    for (size_t i = 0; i < j->n && !st; i++) {
+        const kire_json *v = &j->child[i];
+        const entry *e = find(v->key);
+        char text[64];
+        const char *value = text;
+        if (!e) st = kire_error_set(err, KIRE_ERR_FORMAT, "%s: unknown setting \"%s\" (kire --help lists them)", path, v->key);
+        else if (e->kind == K_STRING)
+            st = kire_error_set(err, KIRE_ERR_FORMAT, "%s: \"%s\" names a file; give it on the command line", path, v->key);
+        else if (e->kind == K_SWITCH && v->type == KIRE_JSON_BOOL) {
+            if (!v->number) continue; /* false: the default */
+            value = NULL;
+        } else if (v->type == KIRE_JSON_NUMBER) snprintf(text, sizeof text, "%.17g", v->number);
+        else if (v->type == KIRE_JSON_STRING) value = v->string;
+        else st = kire_error_set(err, KIRE_ERR_FORMAT, "%s: \"%s\" needs %s", path, v->key, e->info.value ? e->info.value : "true or false");
+        if (!st) {
+            st = kire_convert_opts_set(o, v->key, value, err);
+            if (st) kire_error_prefix(err, "%s", path);
+        }
+    }
+    kire_json_free(j);
+    return st;
 }

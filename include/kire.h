@@ -1034,15 +1034,16 @@ typedef struct kire_convert_summary {
 KIRE_API kire_status kire_convert(const char *input, const char *out, const kire_convert_opts *opts,
                          kire_convert_summary *sum, kire_error *err);
 /* A BVH (any humanoid skeleton) to VMD or to an emphasised BVH, as
- * kire_convert after the fit; for VMD a skeleton other than Kire's is
- * retargeted onto Kire's first (kire_fit_retarget). */
+ * kire_convert after the fit (kire_bvh_read, then kire_convert_motion). */
 KIRE_API kire_status kire_convert_bvh(const char *input, const char *out, const kire_convert_opts *opts,
                              kire_convert_summary *sum, kire_error *err);
 /* kire_convert's stages after the fit, on a motion fitted already
  * (kire_motion_from_video with opts' track and fit settings): in place,
  * emphasis and penetration prevention, then the BVH or VMD written to out
  * atomically: the same bytes kire_convert writes for that video and opts.
- * fitted is not changed, so one fit serves many settings (Kire Studio). */
+ * fitted is not changed, so one fit serves many settings (Kire Studio).
+ * Any humanoid skeleton is taken; for VMD a skeleton other than Kire's is
+ * retargeted onto Kire's first (kire_fit_retarget). */
 KIRE_API kire_status kire_convert_motion(const kire_motion *fitted, const char *out, const kire_convert_opts *opts,
                                          kire_convert_summary *sum, kire_error *err);
 /* Video to fitted motion in memory (kire_convert's first two stages): out

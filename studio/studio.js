@@ -14,7 +14,8 @@ const T = {
         dlbvh: 'Download BVH', dlvmd: 'Download VMD (MikuMikuDance)', dlsettings: 'Download settings',
         uploading: 'Uploading', queued: 'Waiting for the clip before it', tracking: 'Tracking', frames: 'frames',
         left: 's left', updated: 'updated in', cancelled: 'Cancelled.', lang: '日本語',
-        timeline: 'right hand: control points before (top) and after (bottom), boundaries tall' },
+        timeline: 'control points before (top) and after (bottom), boundaries tall', limb: 'Limb', right_hand: 'right hand',
+        left_hand: 'left hand', right_foot: 'right foot', left_foot: 'left foot', spacing: 'Sample spacing', still: 'Still time (s)' },
   ja: { drop: 'ここに動画をドロップ、または選択', model: '姿勢モデル', cancel: '中止', original: '元の動き',
         emphasised: 'キレあり', ghost: '重ねて表示', preset: 'プリセット', custom: 'カスタム', strength: '強さ',
         hold: '止め', cartoon: '予備動作・フォロースルー', ceiling: '速度の上限', step: 'コマ打ち',
@@ -22,7 +23,8 @@ const T = {
         dlbvh: 'BVHをダウンロード', dlvmd: 'VMD（MMD）をダウンロード', dlsettings: '設定をダウンロード',
         uploading: 'アップロード中', queued: '前の動画を処理中', tracking: '姿勢を推定中', frames: 'フレーム',
         left: '秒', updated: '更新', cancelled: '中止しました。', lang: 'English',
-        timeline: '右手：制御点（上：元、下：キレ）、太線は境界' },
+        timeline: '制御点（上：元、下：キレ）、太線は境界', limb: '部位', right_hand: '右手', left_hand: '左手',
+        right_foot: '右足', left_foot: '左足', spacing: 'サンプル間隔', still: '静止時間（秒）' },
 };
 let lang = (localStorage.getItem('kire-lang') || navigator.language || 'en').startsWith('ja') ? 'ja' : 'en';
 const t = (k) => T[lang][k] || T.en[k] || k;
@@ -52,7 +54,10 @@ async function upload(file) {
   if (!r.ok) { studio.state = 'failed'; $('progress').hidden = true; showError(j.error); return; }
   studio.job = j.id;
   studio.state = 'queued';
-  $('video').src = `/api/jobs/${j.id}/video`;
+  studio.hasVideo = !/\.bvh$/i.test(file.name);
+  $('video').hidden = !studio.hasVideo;
+  if (studio.hasVideo) $('video').src = `/api/jobs/${j.id}/video`;
+  studio.clock0 = performance.now();
   poll();
 }
 async function poll() {
@@ -69,7 +74,7 @@ async function poll() {
   $('progress').hidden = true;
   if (s.state !== 'ready') { showError(s.state === 'cancelled' ? t('cancelled') : s.error); return; }
   studio.info = s;
-  studio.landmarks = await (await fetch(`/api/jobs/${studio.job}/landmarks.json`)).json();
+  studio.landmarks = s.video ? await (await fetch(`/api/jobs/${studio.job}/landmarks.json`)).json() : null;
   $('work').hidden = false;
   studio.original = await loadMotion({ strength: 0 }, null);
   await update();
@@ -89,12 +94,15 @@ function settings() {
   if (+$('hold').value) s.hold = $('hold').value;
   if (+$('cartoon').value) s.cartoon = $('cartoon').value;
   if ($('ceiling').value !== '2') s.ceiling = $('ceiling').value;
+  if ($('spacing').value !== '0.05') s.spacing = $('spacing').value;
+  if ($('still').value !== '0.15') s.still = $('still').value;
   if ($('step').value !== '1') s.step = $('step').value;
   if (!$('penetration').checked) s['no-penetration'] = '1';
   return s;
 }
 const query = (s) => new URLSearchParams(s).toString();
-for (const id of ['preset', 'strength', 'hold', 'cartoon', 'ceiling', 'step', 'penetration'])
+$('limb').onchange = () => drawTimeline();
+for (const id of ['preset', 'strength', 'hold', 'cartoon', 'ceiling', 'step', 'penetration', 'spacing', 'still'])
   $(id).addEventListener('input', () => { showOutputs(); schedule(); });
 function showOutputs() { for (const o of document.querySelectorAll('output')) o.textContent = $(o.htmlFor).value; }
 showOutputs();
@@ -129,7 +137,11 @@ async function update() {
 }
 
 // ---- time: BVH frame k is at source time start_time + k * frame time ----
-const motionTime = () => Math.max(0, $('video').currentTime - (studio.info ? studio.info.start_time : 0));
+const motionTime = () => {
+  if (studio.hasVideo !== false) return Math.max(0, $('video').currentTime - (studio.info ? studio.info.start_time : 0));
+  const d = studio.emphasised ? studio.emphasised.clip.duration : 1; // a BVH: loop it
+  return ((performance.now() - studio.clock0) / 1000) % Math.max(d, 0.1);
+};
 function pose(m, time) {
   m.mixer.setTime(Math.min(time, m.clip.duration));
   m.root.updateMatrixWorld(true);
@@ -203,7 +215,7 @@ function drawTimeline() {
   const c = $('timeline'), W = c.width = c.clientWidth, H = c.height, g = c.getContext('2d');
   g.clearRect(0, 0, W, H);
   const b = studio.blocks; if (!b) return;
-  const hand = b.limbs.find((l) => l.name === 'right_hand' && l.found) || b.limbs.find((l) => l.found);
+  const hand = b.limbs.find((l) => l.name === $('limb').value && l.found) || b.limbs.find((l) => l.found);
   const x = (f) => 10 + (W - 20) * f / Math.max(1, b.frames - 1);
   g.fillStyle = '#9aa3b5'; g.font = '12px sans-serif'; g.fillText(t('timeline'), 10, 14);
   if (hand) for (const [f0, f1, boundary] of hand.cp) {
@@ -219,7 +231,9 @@ function drawTimeline() {
 $('timeline').onclick = (e) => {
   const b = studio.blocks; if (!b) return;
   const r = e.target.getBoundingClientRect(), f = (e.clientX - r.left - 10) / (r.width - 20) * (b.frames - 1);
-  $('video').currentTime = (studio.info.start_time || 0) + Math.max(0, f) * studio.emphasised.frameTime;
+  const time = (studio.info.start_time || 0) + Math.max(0, f) * studio.emphasised.frameTime;
+  if (studio.hasVideo) $('video').currentTime = time;
+  else studio.clock0 = performance.now() - time * 1000;
 };
 function render() {
   if (!studio.emphasised) return;

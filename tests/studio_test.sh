@@ -54,6 +54,16 @@ check "a setting the fit owns is refused" '[ "$(code "$U/api/jobs/$id/motion.bvh
 check "a bad value gets the CLI message" 'curl -s "$U/api/jobs/$id/motion.bvh?strength=9" | grep -q "between 0 and 3"'
 check "the video seeks (byte ranges)" '[ "$(code -r 10-19 "$U/api/jobs/$id/video")" = 206 ]'
 
+# ---- a BVH in: emphasis and downloads as kire convert IN.bvh does ----
+"$KIRE" render-demo -o "$T/truth.mp4" --truth-bvh "$T/truth.bvh" --seconds 2 -q
+bid=$(curl -s -X POST --data-binary @"$T/truth.bvh" -H 'X-Kire-Name: truth.bvh' "$U/api/jobs" | sed 's/[^0-9]//g')
+for _ in $(seq 1 100); do curl -s "$U/api/jobs/$bid" | grep -q '"state":"\(ready\|failed\)"' && break; sleep 0.05; done
+check "a BVH upload is ready at once, without a video" 'curl -s "$U/api/jobs/$bid" | grep -q "\"state\":\"ready\".*\"video\":0"'
+curl -s -o "$T/bs.json" "$U/api/jobs/$bid/settings.json?strength=2"
+curl -s -o "$T/b_studio.vmd" "$U/api/jobs/$bid/download.vmd?strength=2"
+"$KIRE" convert "$T/truth.bvh" -o "$T/b_cli.vmd" --settings "$T/bs.json" -q
+check "its VMD equals kire convert IN.bvh -o OUT.vmd --settings" 'cmp -s "$T/b_studio.vmd" "$T/b_cli.vmd"'
+
 # ---- bad uploads ----
 printf 'this is not a video\n' > "$T/notes.mp4"
 bad=$(curl -s -X POST --data-binary @"$T/notes.mp4" -H 'X-Kire-Name: notes.mp4' "$U/api/jobs" | sed 's/[^0-9]//g')
@@ -68,10 +78,11 @@ check "an empty upload is refused" '[ "$(code -X POST --data-binary @/dev/null "
 seq 1 200 | xargs -P 50 -I{} curl -s -o /dev/null -w '%{http_code}\n' "$U/api/jobs/$id" > "$T/load.txt"
 check "200 concurrent requests all answered ($(sort "$T/load.txt" | uniq -c | tr '\n' ' '))" '[ "$(grep -c "^200$" "$T/load.txt")" = 200 ]'
 head -c 2500000 /dev/urandom > "$T/slow.mp4"
+files_before=$(ls "$T"/kire-studio-*/ | grep -c .)
 curl -s -o /dev/null --limit-rate 200k --max-time 1 -X POST --data-binary @"$T/slow.mp4" "$U/api/jobs" 2>/dev/null
 sleep 0.5
 check "still serving after a client left mid-upload" '[ "$(code "$U/api/info")" = 200 ]'
-check "its partial upload was removed" '[ "$(ls "$T"/kire-studio-*/ | grep -c .)" -le 2 ]'
+check "its partial upload was removed" '[ "$(ls "$T"/kire-studio-*/ | grep -c .)" = "$files_before" ]'
 
 # ---- stop ----
 kill -TERM $SRV; wait $SRV; rc=$?

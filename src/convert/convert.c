@@ -274,6 +274,16 @@ kire_status kire_convert_motion(const kire_motion *fitted, const char *out, cons
     if (!st) st = out_format(&o, out, &format, err);
     if (!st) st = load_model(&o, format, &model, &have_model, err);
     if (!st) st = kire_motion_copy(&m, fitted, err);
+    /* VMD is written from Kire's skeleton: any other is retargeted first. */
+    int kire_skel = 1;
+    for (int j = 0; !st && j < KIRE_J_COUNT; j++) kire_skel &= kire_skeleton_find(&m.skel, kire_joint_names[j]) >= 0;
+    if (!st && format == KIRE_FORMAT_VMD && !kire_skel) {
+        kire_motion k;
+        if (!(st = kire_fit_retarget(&m, &k, err))) {
+            kire_motion_free(&m);
+            m = k;
+        }
+    }
     if (!st) st = finish_motion(&m, &o, format, have_model ? &model : NULL, out, &af, &s, err);
     if (!st) st = kire_atomic_commit(&af, err);
     else kire_atomic_abort(&af);
@@ -292,46 +302,15 @@ kire_status kire_convert_bvh(const char *input, const char *out, const kire_conv
     kire_convert_opts o;
     if (opts) o = *opts;
     else kire_convert_opts_default(&o);
-    kire_convert_summary s;
-    memset(&s, 0, sizeof s);
-    double t0 = kire_clock_seconds();
-    int format = 0, have_model = 0;
-    kire_mmd_model model;
-    kire_motion m, k;
+    int format;
+    kire_motion m;
     memset(&m, 0, sizeof m);
-    memset(&k, 0, sizeof k);
-    kire_atomic_file af;
-    memset(&af, 0, sizeof af);
+    /* A bad output is refused before the input is read. */
     kire_status st = kire_output_check(out, o.overwrite, err);
     if (!st) st = out_format(&o, out, &format, err);
-    if (!st) st = load_model(&o, format, &model, &have_model, err);
     if (!st) st = kire_bvh_read(input, NULL, &m, err);
-    if (st) goto done;
-    /* VMD is written from Kire's skeleton: any other is retargeted first. */
-    int kire_skel = 1;
-    for (int j = 0; j < KIRE_J_COUNT; j++) kire_skel &= kire_skeleton_find(&m.skel, kire_joint_names[j]) >= 0;
-    if (format == KIRE_FORMAT_VMD && !kire_skel) {
-        if ((st = kire_fit_retarget(&m, &k, err))) goto done;
-        kire_motion_free(&m);
-        m = k;
-        memset(&k, 0, sizeof k);
-    }
-    kire_emphasis_report rep;
-    int have_rep = 0;
-    if ((st = emphasize_for_output(&m, &o, format, &rep, &have_rep, &s, err))) goto done;
-    if (!(st = kire_atomic_open(&af, out, o.overwrite, err)) &&
-        !(st = write_output(af.f, &m, &o, format, have_model ? &model : NULL, have_rep ? &rep : NULL, &s, err)))
-        st = kire_atomic_commit(&af, err);
-    if (have_rep) kire_emphasis_report_free(&rep);
-    s.out_frames = m.n_frames;
-    s.fps = m.frame_time > 0 ? 1.0 / m.frame_time : 0;
-done:
-    if (st) kire_atomic_abort(&af);
-    s.seconds = kire_clock_seconds() - t0;
-    if (sum) *sum = s;
+    if (!st) st = kire_convert_motion(&m, out, &o, sum, err);
     kire_motion_free(&m);
-    kire_motion_free(&k);
-    if (have_model) kire_mmd_model_free(&model);
     return st;
 }
 

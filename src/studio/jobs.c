@@ -61,8 +61,12 @@ static void run_job(studio_job *j)
     t.progress = on_progress;
     t.progress_user = j;
     j->started = now_s();
-    if (!st) st = kire_track_video(j->path, &t, &j->lm, NULL, &err);
-    if (!st) st = kire_fit_motion(&j->lm, &o.fit, &j->fitted, &j->fit, &err);
+    if (!strcmp(j->ext, ".bvh")) { /* a motion already: emphasis and downloads as kire convert IN.bvh does */
+        if (!st) st = kire_bvh_read(j->path, NULL, &j->fitted, &err);
+    } else {
+        if (!st) st = kire_track_video(j->path, &t, &j->lm, NULL, &err);
+        if (!st) st = kire_fit_motion(&j->lm, &o.fit, &j->fitted, &j->fit, &err);
+    }
     j->elapsed = now_s() - j->started;
     j->code = st;
     if (st) {
@@ -188,7 +192,7 @@ static void safe_name(const char *user, char *out, size_t cap)
 
 studio_job *studio_job_new(studio_jobs *js, const char *user_name, const char *model)
 {
-    static const char *const exts[] = {".mp4", ".m4v", ".mov", ".mkv", ".webm", ".avi", ".jpg", ".jpeg", ".png", NULL};
+    static const char *const exts[] = {".mp4", ".m4v", ".mov", ".mkv", ".webm", ".avi", ".jpg", ".jpeg", ".png", ".bvh", NULL};
     studio_job *j = calloc(1, sizeof *j);
     if (!j) return NULL;
     safe_name(user_name, j->name, sizeof j->name);

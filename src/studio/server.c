@@ -202,10 +202,10 @@ static enum MHD_Result job_status(struct MHD_Connection *c, studio_job *j)
     if (!body) return MHD_NO;
     int n = snprintf(body, 4096,
                      "{\"id\":%d,\"name\":%s,\"state\":\"%s\",\"frame\":%ld,\"total\":%ld,\"seconds\":%.2f,\"error\":%s,"
-                     "\"frames\":%d,\"fps\":%.6g,\"first\":%d,\"last\":%d,\"start_time\":%.6f}",
+                     "\"frames\":%d,\"fps\":%.6g,\"first\":%d,\"last\":%d,\"start_time\":%.6f,\"video\":%d}",
                      j->id, name, names[state], frame, total, j->elapsed, err, state == JOB_READY ? j->fitted.n_frames : 0,
                      state == JOB_READY && j->fitted.frame_time > 0 ? 1 / j->fitted.frame_time : 0, j->fit.first_frame,
-                     j->fit.last_frame, j->fit.start_time);
+                     j->fit.last_frame, j->fit.start_time, strcmp(j->ext, ".bvh") != 0);
     return reply(c, MHD_HTTP_OK, "application/json", body, (size_t)n, 1);
 }
 
@@ -286,7 +286,7 @@ static enum MHD_Result job_request(server *s, struct MHD_Connection *c, const ch
     if (!strcmp(what, "/video")) {
         static const char *const types[][2] = {{".mp4", "video/mp4"}, {".m4v", "video/mp4"}, {".mov", "video/quicktime"},
                                                {".webm", "video/webm"}, {".mkv", "video/x-matroska"}, {".avi", "video/x-msvideo"},
-                                               {".jpg", "image/jpeg"}, {".jpeg", "image/jpeg"}, {".png", "image/png"}};
+                                               {".jpg", "image/jpeg"}, {".jpeg", "image/jpeg"}, {".png", "image/png"}, {".bvh", "text/plain; charset=utf-8"}};
         const char *type = "application/octet-stream";
         for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
             if (!strcmp(j->ext, types[i][0])) type = types[i][1];

@@ -108,10 +108,12 @@ install(FILES ${CMAKE_BINARY_DIR}/kire.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pk
 install(FILES data/kire.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/models FILES_MATCHING PATTERN "*.tflite")
 if(MHD_FOUND)
-  install(FILES studio/index.html studio/studio.js studio/studio.css DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio)
+  install(FILES studio/index.html studio/studio.js studio/studio.css studio/character.js DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio)
   install(FILES studio/node_modules/three/build/three.module.js studio/node_modules/three/build/three.core.js
           DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio/node_modules/three/build OPTIONAL)
-  install(FILES studio/node_modules/three/examples/jsm/loaders/BVHLoader.js
+  install(FILES studio/node_modules/three/examples/jsm/utils/BufferGeometryUtils.js studio/node_modules/three/examples/jsm/utils/SkeletonUtils.js
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio/node_modules/three/examples/jsm/utils OPTIONAL)
+  install(FILES studio/node_modules/three/examples/jsm/loaders/BVHLoader.js studio/node_modules/three/examples/jsm/loaders/GLTFLoader.js
           DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio/node_modules/three/examples/jsm/loaders OPTIONAL)
   install(FILES studio/node_modules/three/examples/jsm/controls/OrbitControls.js
           DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio/node_modules/three/examples/jsm/controls OPTIONAL)

@@ -4,6 +4,7 @@
 // shows it beside the video with three.js (BVHLoader, served locally).
 import * as THREE from 'three';
 import { BVHLoader } from 'three/addons/BVHLoader.js';
+import { loadCharacter, poseCharacter, drawCharacter } from '/static/character.js';
 
 const $ = (id) => document.getElementById(id);
 const T = {
@@ -15,7 +16,8 @@ const T = {
         uploading: 'Uploading', queued: 'Waiting for the clip before it', tracking: 'Tracking', frames: 'frames',
         left: 's left', updated: 'updated in', cancelled: 'Cancelled.', lang: '日本語',
         timeline: 'control points before (top) and after (bottom), boundaries tall', limb: 'Limb', right_hand: 'right hand',
-        left_hand: 'left hand', right_foot: 'right foot', left_foot: 'left foot', spacing: 'Sample spacing', still: 'Still time (s)' },
+        left_hand: 'left hand', right_foot: 'right foot', left_foot: 'left foot', spacing: 'Sample spacing', still: 'Still time (s)',
+        character: 'Character (glTF, VRM)' },
   ja: { drop: 'ここに動画をドロップ、または選択', model: '姿勢モデル', cancel: '中止', original: '元の動き',
         emphasised: 'キレあり', ghost: '重ねて表示', preset: 'プリセット', custom: 'カスタム', strength: '強さ',
         hold: '止め', cartoon: '予備動作・フォロースルー', ceiling: '速度の上限', step: 'コマ打ち',
@@ -24,7 +26,7 @@ const T = {
         uploading: 'アップロード中', queued: '前の動画を処理中', tracking: '姿勢を推定中', frames: 'フレーム',
         left: '秒', updated: '更新', cancelled: '中止しました。', lang: 'English',
         timeline: '制御点（上：元、下：キレ）、太線は境界', limb: '部位', right_hand: '右手', left_hand: '左手',
-        right_foot: '右足', left_foot: '左足', spacing: 'サンプル間隔', still: '静止時間（秒）' },
+        right_foot: '右足', left_foot: '左足', spacing: 'サンプル間隔', still: '静止時間（秒）', character: 'キャラクター（glTF・VRM）' },
 };
 let lang = (localStorage.getItem('kire-lang') || navigator.language || 'en').startsWith('ja') ? 'ja' : 'en';
 const t = (k) => T[lang][k] || T.en[k] || k;
@@ -113,10 +115,15 @@ async function loadMotion(s, prev) {
   const text = await (await fetch(`/api/jobs/${studio.job}/motion.bvh?${query(s)}`)).text();
   const { skeleton, clip } = new BVHLoader().parse(text);
   const root = skeleton.bones[0];
+  // The hips' height above the lowest joint at rest (the BVH's T-pose), to scale a character's travel.
+  root.updateMatrixWorld(true);
+  const ys = skeleton.bones.map((b) => b.getWorldPosition(new THREE.Vector3()).y);
+  const byName = new Map(skeleton.bones.map((b) => [b.name, b]));
+  const hipsRest = Math.max(1e-6, ys[0] - Math.min(...ys));
   const mixer = new THREE.AnimationMixer(root);
   mixer.clipAction(clip).play();
   if (prev) prev.mixer.stopAllAction();
-  return { skeleton, root, mixer, clip, frameTime: parseFloat(text.match(/Frame Time:\s*([0-9.eE+-]+)/)[1]) };
+  return { skeleton, root, mixer, clip, byName, hipsRest, frameTime: parseFloat(text.match(/Frame Time:\s*([0-9.eE+-]+)/)[1]) };
 }
 async function update() {
   const started = performance.now(), id = ++pending, s = settings();
@@ -155,6 +162,32 @@ studio.bonePosition = (name, time, which = 'emphasised') => {
   return [v.x / 100, v.y / 100, v.z / 100];
 };
 
+// ---- the user's character ----
+$('character').onchange = async (e) => {
+  const f = e.target.files[0];
+  if (!f) return;
+  try {
+    studio.character = await loadCharacter(await f.arrayBuffer());
+    showError('');
+  } catch (err) {
+    studio.character = null;
+    showError(f.name + ': ' + err.message);
+  }
+};
+function poseCharacterAt(time) {
+  const m = studio.emphasised, ch = studio.character;
+  pose(m, time);
+  poseCharacter(ch, m.byName, m.hipsRest); /* travel scaled by the two hip heights */
+}
+// Angle (degrees) between a Kire bone's direction and the character's at a time: for tests.
+studio.characterAngle = (from, to, time) => {
+  const ch = studio.character, m = studio.emphasised;
+  poseCharacterAt(time);
+  const a = m.byName.get(from).getWorldPosition(new THREE.Vector3()), b = m.byName.get(to).getWorldPosition(new THREE.Vector3());
+  const c = ch.map.get(from).getWorldPosition(new THREE.Vector3()), d = ch.map.get(to).getWorldPosition(new THREE.Vector3());
+  return THREE.MathUtils.radToDeg(b.sub(a).angleTo(d.sub(c)));
+};
+
 // ---- drawing: video overlay, 3D view, timeline ----
 const scene = $('scene'), overlay = $('overlay');
 let yaw = 0.5, pitch = 0.15, dragging = null;
@@ -167,22 +200,26 @@ window.onpointermove = (e) => {
 };
 const BONES = [[0, 1], [1, 2], [2, 3], [3, 4], [2, 5], [5, 6], [6, 7], [7, 8], [2, 9], [9, 10], [10, 11], [11, 12],
                [0, 13], [13, 14], [14, 15], [15, 16], [0, 17], [17, 18], [18, 19], [19, 20]];
-function drawSkeleton(g, m, time, colour, dx, W, H) {
-  pose(m, time);
-  const v = new THREE.Vector3(), cy = Math.cos(yaw), sy = Math.sin(yaw), cp = Math.cos(pitch), sp = Math.sin(pitch);
-  const P = (b) => {
-    b.getWorldPosition(v);
-    const x = v.x / 100 + dx, y = v.y / 100, z = v.z / 100;
-    const rx = cy * x + sy * z, rz = -sy * x + cy * z, ry = cp * y - sp * rz, d = 4.5 + (sp * y + cp * rz) * -1;
-    return [W / 2 + (rx / d) * H * 2.0, H * 0.88 - (ry / d) * H * 2.0];
-  };
-  const bones = m.skeleton.bones.filter((b) => b.name && b.name !== 'ENDSITE');
+// A world point (m) on the 2D view, turned by the drag.
+function project(x, y, z, W, H) {
+  const cy = Math.cos(yaw), sy = Math.sin(yaw), cp = Math.cos(pitch), sp = Math.sin(pitch);
+  const rx = cy * x + sy * z, rz = -sy * x + cy * z, ry = cp * y - sp * rz, d = 4.5 + (sp * y + cp * rz) * -1;
+  return [W / 2 + (rx / d) * H * 2.0, H * 0.88 - (ry / d) * H * 2.0];
+}
+// Lines from each bone to its parent; unit: metres per bone unit, dx: shift along X (m).
+function drawBones(g, bones, colour, unit, dx, W, H) {
+  const v = new THREE.Vector3();
+  const P = (b) => { b.getWorldPosition(v); return project(v.x * unit + dx, v.y * unit, v.z * unit, W, H); };
   g.strokeStyle = colour; g.lineWidth = 4; g.lineCap = 'round';
   for (const b of bones) {
-    if (!b.parent || !b.parent.isBone) continue;
+    if (!b.parent || !b.parent.isBone || !b.name || b.name === 'ENDSITE') continue;
     const a = P(b.parent), c = P(b);
     g.beginPath(); g.moveTo(a[0], a[1]); g.lineTo(c[0], c[1]); g.stroke();
   }
+}
+function drawSkeleton(g, m, time, colour, dx, W, H) {
+  pose(m, time);
+  drawBones(g, m.skeleton.bones, colour, 0.01, dx, W, H); /* Kire's BVH is in centimetres */
 }
 function drawFloor(g, W, H) {
   g.strokeStyle = '#333945'; g.lineWidth = 1;
@@ -243,6 +280,15 @@ function render() {
   const time = motionTime(), ghost = $('ghost').checked;
   if (studio.original) drawSkeleton(g, studio.original, time, ghost ? '#9aa3b588' : '#9aa3b5', ghost ? 0 : -0.6, W, H);
   drawSkeleton(g, studio.emphasised, time, '#ffb347', ghost ? 0 : 0.6, W, H);
+  if (studio.character) {
+    poseCharacterAt(time);
+    studio.characterDrawn = drawCharacter($('gl'), studio.character, yaw, pitch) ? 'webgl' : 'bones';
+    if (studio.characterDrawn === 'bones') { /* no WebGL here: the character's own bones, in blue */
+      const bones = [];
+      studio.character.root.traverse((o) => { if (o.isBone) bones.push(o); });
+      drawBones(g, bones, '#6cf', 1, 0, W, H);
+    }
+  }
   drawOverlay();
   drawTimeline();
 }

@@ -21,7 +21,9 @@ for _ in $(seq 1 100); do curl -s "http://127.0.0.1:$PORT/api/info" >/dev/null &
 grep -q "built without Kire Studio" "$T/server.log" && { echo "kire built without libmicrohttpd: skipped"; exit 77; }
 "$KIRE" render-demo -o "$T/demo.mp4" --seconds 4 -q || exit 1
 shot="$(dirname "$KIRE")/tests/studio"
-out=$(cd "$here/threejs" && timeout 300 node studio_run.mjs "http://127.0.0.1:$PORT/" "$T/demo.mp4" "$T" "$shot") || { echo "FAIL: the page"; echo "$out"; exit 1; }
+XBOT="$here/../../shared/data/characters/Xbot.glb"
+[[ -f "$XBOT" ]] || XBOT=""
+out=$(cd "$here/threejs" && timeout 300 node studio_run.mjs "http://127.0.0.1:$PORT/" "$T/demo.mp4" "$T" "$shot" $XBOT) || { echo "FAIL: the page"; echo "$out"; exit 1; }
 echo "$out"
 pass=0; failn=0
 check() { if eval "$2"; then pass=$((pass+1)); else echo "FAIL: $1"; failn=$((failn+1)); fi; }
@@ -33,6 +35,12 @@ check "the downloaded BVH parses" '"$KIRE" resample "$T/studio.bvh" -o "$T/re.bv
 check "and equals kire convert --settings (its settings: $(tr -d '\n ' < "$T/settings.json"))" 'cmp -s "$T/studio.bvh" "$T/cli.bvh"'
 check "Japanese UI ($(get ja_strength_label))" '[ "$(get ja_strength_label)" = "強さ" ]'
 check "a non-video's CLI message on the page" 'get error_shown | grep -q "notes.mp4 is not a video or image Kire can read"'
+if [[ -n "$XBOT" ]]; then
+  check "the shared Xbot's limbs point as Kire's within 10° ($(get character_angle_deg)°, drawn by $(get character_drawn))" \
+    'python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 10 else 1)" "$(get character_angle_deg)"'
+else
+  echo "Xbot.glb not in ../shared/data/characters: the character check is skipped"
+fi
 check "screenshots saved" '[ -s "$shot.png" ] && [ -s "${shot}_ja.png" ]'
 echo "slider to updated view: $(get latencies_ms) ms (demo clip, 4 s; reported, not asserted)"
 echo "studio page: $pass passed, $failn failed"

@@ -119,6 +119,10 @@ static const struct {
     {"/static/three.core.js", "node_modules/three/build/three.core.js", "text/javascript; charset=utf-8"},
     {"/static/BVHLoader.js", "node_modules/three/examples/jsm/loaders/BVHLoader.js", "text/javascript; charset=utf-8"},
     {"/static/OrbitControls.js", "node_modules/three/examples/jsm/controls/OrbitControls.js", "text/javascript; charset=utf-8"},
+    {"/static/GLTFLoader.js", "node_modules/three/examples/jsm/loaders/GLTFLoader.js", "text/javascript; charset=utf-8"},
+    {"/static/character.js", "character.js", "text/javascript; charset=utf-8"},
+    {"/utils/BufferGeometryUtils.js", "node_modules/three/examples/jsm/utils/BufferGeometryUtils.js", "text/javascript; charset=utf-8"},
+    {"/utils/SkeletonUtils.js", "node_modules/three/examples/jsm/utils/SkeletonUtils.js", "text/javascript; charset=utf-8"},
 };
 
 static enum MHD_Result serve_page(server *s, struct MHD_Connection *c, const char *url)

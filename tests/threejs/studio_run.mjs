@@ -4,12 +4,14 @@
 // times, download the BVH and the settings file, switch to Japanese, and
 // save screenshots. Prints one JSON object (latencies in ms, the largest
 // hand displacement in m, the downloaded files' paths).
-// usage: node studio_run.mjs URL VIDEO OUTDIR SHOT_PREFIX
+// With a CHARACTER (.glb/.vrm), the motion also goes onto it: the largest
+// angle between its limb bones and Kire's over the clip.
+// usage: node studio_run.mjs URL VIDEO OUTDIR SHOT_PREFIX [CHARACTER]
 import fs from 'node:fs';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
 
-const [url, video, outdir, shot] = process.argv.slice(2);
+const [url, video, outdir, shot, character] = process.argv.slice(2);
 const browser = await chromium.launch({
   executablePath: '/usr/bin/chromium',
   args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking'],
@@ -31,6 +33,18 @@ try {
   const after = await page.evaluate((ts) => ts.map((t) => window.kireStudio.bonePosition('RightHand', t)), times);
   result.hand_moved_m = Math.max(...before.map((p, i) => Math.hypot(p[0] - after[i][0], p[1] - after[i][1], p[2] - after[i][2])));
   result.latencies_ms = await page.evaluate(() => window.kireStudio.latencies);
+  if (character) {
+    await page.setInputFiles('#character', character);
+    await page.waitForFunction(() => window.kireStudio.character && window.kireStudio.characterDrawn, null, { timeout: 60000 });
+    result.character_angle_deg = await page.evaluate((ts) => {
+      const chains = [['LeftArm', 'LeftForeArm'], ['LeftForeArm', 'LeftHand'], ['RightArm', 'RightForeArm'], ['RightForeArm', 'RightHand'],
+                      ['LeftUpLeg', 'LeftLeg'], ['LeftLeg', 'LeftFoot'], ['RightUpLeg', 'RightLeg'], ['RightLeg', 'RightFoot']];
+      let worst = 0;
+      for (const t of ts) for (const [a, b] of chains) worst = Math.max(worst, window.kireStudio.characterAngle(a, b, t));
+      return worst;
+    }, times.filter((_, i) => i % 10 === 0));
+    result.character_drawn = await page.evaluate(() => window.kireStudio.characterDrawn);
+  }
   await page.screenshot({ path: `${shot}.png`, fullPage: true });
   for (const [id, name] of [['#dl-bvh', 'studio.bvh'], ['#dl-settings', 'settings.json']]) {
     const [dl] = await Promise.all([page.waitForEvent('download'), page.click(id)]);

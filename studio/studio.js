@@ -15,7 +15,7 @@ const T = {
         dlbvh: 'Download BVH', dlvmd: 'Download VMD (MikuMikuDance)', dlsettings: 'Download settings',
         uploading: 'Uploading', queued: 'Waiting for the clip before it', tracking: 'Tracking', frames: 'frames',
         left: 's left', updated: 'updated in', cancelled: 'Cancelled.', lang: '日本語',
-        timeline: 'control points before (top) and after (bottom), boundaries tall', limb: 'Limb', right_hand: 'right hand',
+        timeline: 'control points before (top) and after (bottom), boundaries tall; speed before (grey) and after (orange)', limb: 'Limb', right_hand: 'right hand',
         left_hand: 'left hand', right_foot: 'right foot', left_foot: 'left foot', spacing: 'Sample spacing', still: 'Still time (s)',
         character: 'Character (glTF, VRM)' },
   ja: { drop: 'ここに動画をドロップ、または選択', model: '姿勢モデル', cancel: '中止', original: '元の動き',
@@ -25,7 +25,7 @@ const T = {
         dlbvh: 'BVHをダウンロード', dlvmd: 'VMD（MMD）をダウンロード', dlsettings: '設定をダウンロード',
         uploading: 'アップロード中', queued: '前の動画を処理中', tracking: '姿勢を推定中', frames: 'フレーム',
         left: '秒', updated: '更新', cancelled: '中止しました。', lang: 'English',
-        timeline: '制御点（上：元、下：キレ）、太線は境界', limb: '部位', right_hand: '右手', left_hand: '左手',
+        timeline: '制御点（上：元、下：キレ）、太線は境界。速さ（灰：元、橙：キレ）', limb: '部位', right_hand: '右手', left_hand: '左手',
         right_foot: '右足', left_foot: '左足', spacing: 'サンプル間隔', still: '静止時間（秒）', character: 'キャラクター（glTF・VRM）' },
 };
 let lang = (localStorage.getItem('kire-lang') || navigator.language || 'en').startsWith('ja') ? 'ja' : 'en';
@@ -248,6 +248,27 @@ function drawOverlay() {
     g.beginPath(); g.moveTo(ox + p[a * 3] * s, oy + p[a * 3 + 1] * s); g.lineTo(ox + p[b * 3] * s, oy + p[b * 3 + 1] * s); g.stroke();
   }
 }
+// A limb's speed (m/s) at up to 400 times over the clip: the hand relative to its
+// shoulder, the foot in the world (as Kire's blocks measure them).
+const LIMB_JOINTS = { right_hand: ['RightHand', 'RightArm'], left_hand: ['LeftHand', 'LeftArm'],
+                      right_foot: ['RightFoot', null], left_foot: ['LeftFoot', null] };
+function speedCurve(m, limb) {
+  const key = 'speed_' + limb;
+  if (m[key]) return m[key];
+  const [end, base] = LIMB_JOINTS[limb], n = Math.min(400, Math.round(m.clip.duration / m.frameTime) + 1);
+  const e = m.byName.get(end), r = base ? m.byName.get(base) : null, out = [], a = new THREE.Vector3(), b = new THREE.Vector3();
+  let prev = null;
+  for (let i = 0; i < n && e; i++) {
+    const time = m.clip.duration * i / Math.max(1, n - 1);
+    pose(m, time);
+    e.getWorldPosition(a);
+    if (r) a.sub(r.getWorldPosition(b));
+    const p = a.clone().multiplyScalar(0.01);
+    out.push(prev ? p.distanceTo(prev) / Math.max(1e-6, m.clip.duration / Math.max(1, n - 1)) : 0);
+    prev = p;
+  }
+  return (m[key] = out);
+}
 function drawTimeline() {
   const c = $('timeline'), W = c.width = c.clientWidth, H = c.height, g = c.getContext('2d');
   g.clearRect(0, 0, W, H);
@@ -261,6 +282,16 @@ function drawTimeline() {
     g.strokeStyle = boundary ? '#fff' : '#ffb347';
     g.beginPath(); g.moveTo(x(f1), 90); g.lineTo(x(f1), boundary ? 130 : 120); g.stroke();
     g.strokeStyle = '#ffb34755'; g.beginPath(); g.moveTo(x(f0), 60); g.lineTo(x(f1), 90); g.stroke();
+  }
+  // Speed before (grey) and after (orange), in the band between the rows.
+  const limb = $('limb').value, curves = [[studio.original, '#9aa3b5'], [studio.emphasised, '#ffb347']];
+  const peak = Math.max(0.5, ...curves.flatMap(([m]) => (m ? speedCurve(m, limb) : [])));
+  for (const [m, colour] of curves) {
+    if (!m) continue;
+    const sp = speedCurve(m, limb);
+    g.strokeStyle = colour; g.lineWidth = 1.5; g.beginPath();
+    sp.forEach((v, i) => { const px = 10 + (W - 20) * i / Math.max(1, sp.length - 1), py = 88 - 26 * v / peak; i ? g.lineTo(px, py) : g.moveTo(px, py); });
+    g.stroke();
   }
   const now = motionTime() / (studio.emphasised ? studio.emphasised.frameTime : 1 / 30);
   g.strokeStyle = '#e33'; g.lineWidth = 2; g.beginPath(); g.moveTo(x(now), 18); g.lineTo(x(now), H); g.stroke();

@@ -373,6 +373,7 @@ typedef struct kire_track_opts {
     void *frame_user;
     const char *landmarks_out;  /* optional: write the landmarks as JSON here (README, "Landmark files") */
     int overwrite;              /* landmarks_out may replace an existing regular file */
+    const char *source_name;    /* the "source" written in landmarks_out; NULL: the path */
 } kire_track_opts;
 
 /* Fills o with the defaults (kire_pose_opts_default, whole clip). */

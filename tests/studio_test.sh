@@ -50,6 +50,10 @@ check "the studio's BVH equals kire convert --settings" 'cmp -s "$T/studio.bvh" 
 curl -s -o "$T/s0.bvh" "$U/api/jobs/$id/motion.bvh?strength=0"
 check "the strength changes the motion" '! cmp -s "$T/s0.bvh" "$T/studio.bvh"'
 check "VMD download" '[ "$(code "$U/api/jobs/$id/download.vmd?strength=1")" = 200 ]'
+curl -s -o "$T/studio.landmarks.json" "$U/api/jobs/$id/download.landmarks.json"
+"$KIRE" convert "$T/demo.mp4" -o "$T/x.bvh" --landmarks "$T/conv.landmarks.json" -q
+check "the landmark file equals kire convert --landmarks (but its source name)" \
+  'diff <(grep -v "\"source\"" "$T/studio.landmarks.json") <(grep -v "\"source\"" "$T/conv.landmarks.json") >/dev/null && grep -q "\"source\": \"demo_clip.mp4\"" "$T/studio.landmarks.json"'
 check "a setting the fit owns is refused" '[ "$(code "$U/api/jobs/$id/motion.bvh?model=lite")" = 400 ]'
 check "a bad value gets the CLI message" 'curl -s "$U/api/jobs/$id/motion.bvh?strength=9" | grep -q "between 0 and 3"'
 check "the video seeks (byte ranges)" '[ "$(code -r 10-19 "$U/api/jobs/$id/video")" = 206 ]'

@@ -60,6 +60,10 @@ static void run_job(studio_job *j)
     t.pose.smooth_landmarks = 0; /* the whole-clip solve smooths without lag, as kire convert does */
     t.progress = on_progress;
     t.progress_user = j;
+    char json[4300];
+    snprintf(json, sizeof json, "%s.landmarks.json", j->path); /* Kire's landmark file, for the page's download */
+    t.landmarks_out = json;
+    t.source_name = j->name;
     j->started = now_s();
     if (!strcmp(j->ext, ".bvh")) { /* a motion already: emphasis and downloads as kire convert IN.bvh does */
         if (!st) st = kire_bvh_read(j->path, NULL, &j->fitted, &err);
@@ -117,7 +121,12 @@ kire_status studio_jobs_start(studio_jobs *js, int max_jobs, kire_error *err)
 static void job_free(studio_job *j)
 {
     if (!j) return;
-    if (j->path[0]) unlink(j->path);
+    if (j->path[0]) {
+        char json[4300];
+        snprintf(json, sizeof json, "%s.landmarks.json", j->path);
+        unlink(json);
+        unlink(j->path);
+    }
     kire_motion_free(&j->fitted);
     kire_landmarks_free(&j->lm);
     free(j);

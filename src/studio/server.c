@@ -298,6 +298,13 @@ static enum MHD_Result job_request(server *s, struct MHD_Connection *c, const ch
     }
     if (atomic_load(&j->state) != JOB_READY) return reply_error(c, 409, "the clip is not converted yet");
     if (!strcmp(what, "/landmarks.json")) return job_landmarks(c, j);
+    if (!strcmp(what, "/download.landmarks.json")) { /* Kire's landmark file, as kire landmarks writes it */
+        char p[4400], name[200];
+        char *dot = strrchr(j->name, '.');
+        snprintf(p, sizeof p, "%s.landmarks.json", j->path);
+        snprintf(name, sizeof name, "%.*s.landmarks.json", dot ? (int)(dot - j->name) : 100, j->name);
+        return reply_file(c, p, "application/json", name);
+    }
     query q;
     if (!read_query(c, &q)) return reply_error(c, MHD_HTTP_BAD_REQUEST, q.err.msg);
     if (!strcmp(what, "/blocks.json")) return job_blocks(c, j, &q);

@@ -40,7 +40,8 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
     s.backend = kire_pose_backend(pose, &note);
     snprintf(s.backend_note, sizeof s.backend_note, "%s", note);
     if (o.landmarks_out) {
-        kire_landmarks_meta meta = {path, info->width, info->height, info->fps, kire_pose_model_name(o.pose.model)};
+        kire_landmarks_meta meta = {o.source_name ? o.source_name : path, info->width, info->height, info->fps,
+                                    kire_pose_model_name(o.pose.model)};
         if ((st = kire_landmarks_writer_open(&json, o.landmarks_out, &meta, o.overwrite, err))) goto done;
         json_open = 1;
     }

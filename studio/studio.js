@@ -58,7 +58,7 @@ async function upload(file) {
   if (!r.ok) { studio.state = 'failed'; $('progress').hidden = true; showError(j.error); return; }
   studio.job = j.id;
   studio.state = 'queued';
-  studio.hasVideo = !/\.bvh$/i.test(file.name);
+  studio.hasVideo = !/\.(bvh|vmd)$/i.test(file.name);
   $('video').hidden = !studio.hasVideo;
   if (studio.hasVideo) $('video').src = `/api/jobs/${j.id}/video`;
   studio.clock0 = performance.now();

@@ -68,6 +68,20 @@ curl -s -o "$T/b_studio.vmd" "$U/api/jobs/$bid/download.vmd?strength=2"
 "$KIRE" convert "$T/truth.bvh" -o "$T/b_cli.vmd" --settings "$T/bs.json" -q
 check "its VMD equals kire convert IN.bvh -o OUT.vmd --settings" 'cmp -s "$T/b_studio.vmd" "$T/b_cli.vmd"'
 
+# ---- a VMD in (the standard MMD model): as kire emphasize IN.vmd does ----
+"$KIRE" convert "$T/demo.mp4" -o "$T/demo.vmd" -q
+vid=$(curl -s -X POST --data-binary @"$T/demo.vmd" -H 'X-Kire-Name: demo.vmd' "$U/api/jobs" | sed 's/[^0-9]//g')
+for _ in $(seq 1 100); do curl -s "$U/api/jobs/$vid" | grep -q '"state":"\(ready\|failed\)"' && break; sleep 0.05; done
+check "a VMD upload is ready" 'curl -s "$U/api/jobs/$vid" | grep -q "\"state\":\"ready\""'
+curl -s -o "$T/vs.json" "$U/api/jobs/$vid/settings.json?strength=2&keys=blocks"
+curl -s -o "$T/v_studio.vmd" "$U/api/jobs/$vid/download.vmd?strength=2&keys=blocks"
+curl -s -o "$T/v_studio.bvh" "$U/api/jobs/$vid/download.bvh?strength=2&keys=blocks"
+"$KIRE" emphasize "$T/demo.vmd" -o "$T/v_cli.vmd" --settings "$T/vs.json" -q
+"$KIRE" emphasize "$T/demo.vmd" -o "$T/v_cli.bvh" --settings "$T/vs.json" -q
+check "its VMD equals kire emphasize IN.vmd -o OUT.vmd --settings" 'cmp -s "$T/v_studio.vmd" "$T/v_cli.vmd"'
+check "its BVH equals kire emphasize IN.vmd -o OUT.bvh --settings" 'cmp -s "$T/v_studio.bvh" "$T/v_cli.bvh"'
+check "and it has blocks for the timeline" 'curl -s "$U/api/jobs/$vid/blocks.json?strength=2" | grep -q "\"found\":1"'
+
 # ---- bad uploads ----
 printf 'this is not a video\n' > "$T/notes.mp4"
 bad=$(curl -s -X POST --data-binary @"$T/notes.mp4" -H 'X-Kire-Name: notes.mp4' "$U/api/jobs" | sed 's/[^0-9]//g')

@@ -67,6 +67,11 @@ static void run_job(studio_job *j)
     j->started = now_s();
     if (!strcmp(j->ext, ".bvh")) { /* a motion already: emphasis and downloads as kire convert IN.bvh does */
         if (!st) st = kire_bvh_read(j->path, NULL, &j->fitted, &err);
+    } else if (!strcmp(j->ext, ".vmd")) { /* an MMD dance on the standard model, as kire emphasize IN.vmd does */
+        if (!st) st = kire_mmd_model_standard(&j->mmd, &err);
+        if (!st) st = kire_vmd_read(j->path, &j->vmd, &err);
+        if (!st) st = kire_mmd_to_motion(&j->mmd, &j->vmd, 0.08, &j->fitted, &err);
+        j->is_vmd = !st;
     } else {
         if (!st) st = kire_track_video(j->path, &t, &j->lm, NULL, &err);
         if (!st) st = kire_fit_motion(&j->lm, &o.fit, &j->fitted, &j->fit, &err);
@@ -129,6 +134,8 @@ static void job_free(studio_job *j)
     }
     kire_motion_free(&j->fitted);
     kire_landmarks_free(&j->lm);
+    kire_vmd_free(&j->vmd);
+    kire_mmd_model_free(&j->mmd);
     free(j);
 }
 
@@ -201,7 +208,7 @@ static void safe_name(const char *user, char *out, size_t cap)
 
 studio_job *studio_job_new(studio_jobs *js, const char *user_name, const char *model)
 {
-    static const char *const exts[] = {".mp4", ".m4v", ".mov", ".mkv", ".webm", ".avi", ".jpg", ".jpeg", ".png", ".bvh", NULL};
+    static const char *const exts[] = {".mp4", ".m4v", ".mov", ".mkv", ".webm", ".avi", ".jpg", ".jpeg", ".png", ".bvh", ".vmd", NULL};
     studio_job *j = calloc(1, sizeof *j);
     if (!j) return NULL;
     safe_name(user_name, j->name, sizeof j->name);

@@ -142,6 +142,7 @@ typedef struct query {
     kire_convert_opts opts;
     kire_error err;
     int bad;
+    double opts_bvh_unit;         /* a VMD job's BVH download: the unit asked for (0: the motion's own, as kire emphasize) */
     char json[4096];              /* the settings as a settings file */
     size_t json_n;
 } query;
@@ -187,7 +188,11 @@ static int read_query(struct MHD_Connection *c, query *q)
     kire_convert_opts_default(&q->opts);
     q->json[0] = '{';
     q->json_n = 1;
+    double dflt_unit = q->opts.bvh_unit;
+    q->opts.bvh_unit = 0;
     MHD_get_connection_values(c, MHD_GET_ARGUMENT_KIND, on_arg, q);
+    q->opts_bvh_unit = q->opts.bvh_unit; /* kire emphasize's default: the motion's own unit */
+    if (q->opts.bvh_unit == 0) q->opts.bvh_unit = dflt_unit; /* kire convert's default: centimetres */
     q->json_n += (size_t)snprintf(q->json + q->json_n, sizeof q->json - q->json_n, "\n}\n");
     return !q->bad;
 }
@@ -209,7 +214,7 @@ static enum MHD_Result job_status(struct MHD_Connection *c, studio_job *j)
                      "\"frames\":%d,\"fps\":%.6g,\"first\":%d,\"last\":%d,\"start_time\":%.6f,\"video\":%d}",
                      j->id, name, names[state], frame, total, j->elapsed, err, state == JOB_READY ? j->fitted.n_frames : 0,
                      state == JOB_READY && j->fitted.frame_time > 0 ? 1 / j->fitted.frame_time : 0, j->fit.first_frame,
-                     j->fit.last_frame, j->fit.start_time, strcmp(j->ext, ".bvh") != 0);
+                     j->fit.last_frame, j->fit.start_time, strcmp(j->ext, ".bvh") && strcmp(j->ext, ".vmd"));
     return reply(c, MHD_HTTP_OK, "application/json", body, (size_t)n, 1);
 }
 
@@ -239,7 +244,13 @@ static enum MHD_Result job_blocks(struct MHD_Connection *c, studio_job *j, query
     kire_motion out;
     kire_emphasis_report rep;
     kire_error err;
-    if (kire_emphasize(&j->fitted, &q->opts.emphasis, &out, &rep, &err)) return reply_error(c, http_code(err.code), err.msg);
+    kire_vmd vout;
+    memset(&vout, 0, sizeof vout);
+    memset(&out, 0, sizeof out);
+    kire_status st = j->is_vmd ? kire_mmd_emphasize(&j->mmd, &j->vmd, &q->opts.emphasis, &vout, &rep, &out, &err)
+                               : kire_emphasize(&j->fitted, &q->opts.emphasis, &out, &rep, &err);
+    kire_vmd_free(&vout);
+    if (st) return reply_error(c, http_code(err.code), err.msg);
     size_t cap = 256, n = 0;
     for (int l = 0; l < KIRE_LIMB_COUNT; l++) cap += 128 + (size_t)rep.limb[l].blocks.n_cp * 40;
     char *b = malloc(cap);
@@ -260,6 +271,37 @@ static enum MHD_Result job_blocks(struct MHD_Connection *c, studio_job *j, query
     return b ? reply(c, MHD_HTTP_OK, "application/json", b, n < cap ? n : cap - 1, 1) : MHD_NO;
 }
 
+/* A VMD job with the query's settings, as kire emphasize IN.vmd does it: the VMD, or the emphasised
+ * motion as BVH (view: centimetres, for the page; download: the motion's own unit, as the CLI). */
+static enum MHD_Result vmd_motion(server *s, struct MHD_Connection *c, studio_job *j, query *q, const char *ext, int download,
+                                  const char *path, const char *name)
+{
+    kire_vmd out;
+    kire_motion em;
+    kire_emphasis_report rep;
+    kire_error err;
+    memset(&out, 0, sizeof out);
+    memset(&em, 0, sizeof em);
+    kire_status st = kire_mmd_emphasize(&j->mmd, &j->vmd, &q->opts.emphasis, &out, &rep, &em, &err);
+    int have_rep = !st, every;
+    double moved;
+    if (!st && !strcmp(ext, ".vmd") && q->opts.vmd_keys == KIRE_VMD_KEYS_BLOCKS)
+        st = kire_mmd_keyframes(&j->mmd, &rep, 0.08, &out, &every, &moved, &err);
+    if (!st && !strcmp(ext, ".vmd")) st = kire_vmd_write(path, &out, 0, &err);
+    else if (!st) {
+        kire_bvh_write_opts wo = {download ? q->opts_bvh_unit : 0.01, 0};
+        st = kire_bvh_write(path, &em, &wo, &err);
+    }
+    if (have_rep) kire_emphasis_report_free(&rep);
+    kire_vmd_free(&out);
+    kire_motion_free(&em);
+    if (st) return reply_error(c, http_code(err.code), err.msg);
+    enum MHD_Result r = reply_file(c, path, !strcmp(ext, ".vmd") ? "application/octet-stream" : "text/plain; charset=utf-8",
+                                   download ? name : NULL);
+    unlink(path);
+    return r;
+}
+
 /* The motion with the query's settings, written by kire_convert_motion: the bytes kire convert writes. */
 static enum MHD_Result job_motion(server *s, struct MHD_Connection *c, studio_job *j, query *q, const char *ext, int download)
 {
@@ -267,9 +309,10 @@ static enum MHD_Result job_motion(server *s, struct MHD_Connection *c, studio_jo
     snprintf(path, sizeof path, "%s/view-%ld%s", s->jobs.dir, atomic_fetch_add(&s->views, 1), ext);
     kire_convert_summary sum;
     kire_error err;
-    if (kire_convert_motion(&j->fitted, path, &q->opts, &sum, &err)) return reply_error(c, http_code(err.code), err.msg);
     char *dot = strrchr(j->name, '.');
     snprintf(name, sizeof name, "%.*s%s", dot ? (int)(dot - j->name) : 100, j->name, ext);
+    if (j->is_vmd) return vmd_motion(s, c, j, q, ext, download, path, name);
+    if (kire_convert_motion(&j->fitted, path, &q->opts, &sum, &err)) return reply_error(c, http_code(err.code), err.msg);
     enum MHD_Result r = reply_file(c, path, !strcmp(ext, ".vmd") ? "application/octet-stream" : "text/plain; charset=utf-8",
                                    download ? name : NULL);
     unlink(path); /* the response holds the open file */

@@ -31,6 +31,9 @@ typedef struct studio_job {
     kire_motion fitted;           /* the fit, before emphasis */
     kire_fit_info fit;
     kire_landmarks lm;            /* image landmarks, for the overlay */
+    int is_vmd;                   /* a VMD on the standard MMD model: emphasised as kire emphasize IN.vmd does */
+    kire_vmd vmd;
+    kire_mmd_model mmd;
 } studio_job;
 
 typedef struct studio_opts {

@@ -13,7 +13,7 @@ const T = {
         hold: 'Holds', cartoon: 'Anticipation / follow-through', ceiling: 'Speed ceiling', step: 'Stepping',
         step1: 'every frame', step2: 'on twos', step3: 'on threes', penetration: 'keep limbs out of the body',
         dlbvh: 'Download BVH', dlvmd: 'Download VMD (MikuMikuDance)', dlsettings: 'Download settings',
-        dllandmarks: 'Download landmarks (JSON)',
+        dllandmarks: 'Download landmarks (JSON)', dlstats: 'Blocks: numbers (JSON)', dlplot: 'Blocks: picture (PNG)',
         uploading: 'Uploading', queued: 'Waiting for the clip before it', tracking: 'Tracking', frames: 'frames',
         left: 's left', updated: 'updated in', cancelled: 'Cancelled.', lang: '日本語',
         timeline: 'control points before (top) and after (bottom), boundaries tall; speed before (grey) and after (orange)', limb: 'Limb', right_hand: 'right hand',
@@ -24,7 +24,7 @@ const T = {
         hold: '止め', cartoon: '予備動作・フォロースルー', ceiling: '速度の上限', step: 'コマ打ち',
         step1: '1コマ', step2: '2コマ', step3: '3コマ', penetration: '手足が体にめり込まない',
         dlbvh: 'BVHをダウンロード', dlvmd: 'VMD（MMD）をダウンロード', dlsettings: '設定をダウンロード',
-        dllandmarks: 'ランドマーク（JSON）をダウンロード',
+        dllandmarks: 'ランドマーク（JSON）をダウンロード', dlstats: 'ブロック：数値（JSON）', dlplot: 'ブロック：図（PNG）',
         uploading: 'アップロード中', queued: '前の動画を処理中', tracking: '姿勢を推定中', frames: 'フレーム',
         left: '秒', updated: '更新', cancelled: '中止しました。', lang: 'English',
         timeline: '制御点（上：元、下：キレ）、太線は境界。速さ（灰：元、橙：キレ）', limb: '部位', right_hand: '右手', left_hand: '左手',
@@ -139,6 +139,8 @@ async function update() {
   $('dl-vmd').href = `/api/jobs/${studio.job}/download.vmd?${q}`;
   $('dl-settings').href = `/api/jobs/${studio.job}/settings.json?${q}`;
   $('dl-landmarks').href = `/api/jobs/${studio.job}/download.landmarks.json`;
+  $('dl-stats').href = `/api/jobs/${studio.job}/download.stats.json?${q}`;
+  $('dl-plot').href = `/api/jobs/${studio.job}/download.blocks.png?${q}`;
   $('dl-landmarks').hidden = !studio.info.video;
   $('cli').textContent = 'kire convert ' + (studio.info.name || 'VIDEO') + ' -o OUT.bvh --settings kire-settings.json';
   render();

@@ -49,6 +49,9 @@ curl -s -o "$T/studio.bvh" "$U/api/jobs/$id/download.bvh?$q"
 check "the studio's BVH equals kire convert --settings" 'cmp -s "$T/studio.bvh" "$T/cli.bvh"'
 curl -s -o "$T/s0.bvh" "$U/api/jobs/$id/motion.bvh?strength=0"
 check "the strength changes the motion" '! cmp -s "$T/s0.bvh" "$T/studio.bvh"'
+curl -s -o "$T/stats.json" "$U/api/jobs/$id/download.stats.json?strength=2"
+check "the blocks' numbers download (as --stats)" 'grep -q "\"movements\"" "$T/stats.json"'
+check "the blocks' picture download (as --plot)" '[ "$(code "$U/api/jobs/$id/download.blocks.png?strength=2")" = 200 ] && curl -s "$U/api/jobs/$id/download.blocks.png" | head -c 4 | grep -q PNG'
 check "VMD download" '[ "$(code "$U/api/jobs/$id/download.vmd?strength=1")" = 200 ]'
 curl -s -o "$T/studio.landmarks.json" "$U/api/jobs/$id/download.landmarks.json"
 "$KIRE" convert "$T/demo.mp4" -o "$T/x.bvh" --landmarks "$T/conv.landmarks.json" -q

@@ -238,6 +238,17 @@ static enum MHD_Result job_landmarks(struct MHD_Connection *c, studio_job *j)
     return reply(c, MHD_HTTP_OK, "application/json", b, n < cap ? n : cap - 1, 1);
 }
 
+/* The job's motion emphasised with the query's settings: through its MMD model for a VMD
+ * (vout then holds the VMD), else on its fitted motion. Zeroed outputs on failure. */
+static kire_status emphasise(const studio_job *j, const query *q, kire_vmd *vout, kire_emphasis_report *rep, kire_motion *out,
+                             kire_error *err)
+{
+    memset(vout, 0, sizeof *vout);
+    memset(out, 0, sizeof *out);
+    return j->is_vmd ? kire_mmd_emphasize(&j->mmd, &j->vmd, &q->opts.emphasis, vout, rep, out, err)
+                     : kire_emphasize(&j->fitted, &q->opts.emphasis, out, rep, err);
+}
+
 /* Each limb's control points before and after emphasis (the seed's Fig. 3 and 4). */
 static enum MHD_Result job_blocks(struct MHD_Connection *c, studio_job *j, query *q)
 {
@@ -245,10 +256,7 @@ static enum MHD_Result job_blocks(struct MHD_Connection *c, studio_job *j, query
     kire_emphasis_report rep;
     kire_error err;
     kire_vmd vout;
-    memset(&vout, 0, sizeof vout);
-    memset(&out, 0, sizeof out);
-    kire_status st = j->is_vmd ? kire_mmd_emphasize(&j->mmd, &j->vmd, &q->opts.emphasis, &vout, &rep, &out, &err)
-                               : kire_emphasize(&j->fitted, &q->opts.emphasis, &out, &rep, &err);
+    kire_status st = emphasise(j, q, &vout, &rep, &out, &err);
     kire_vmd_free(&vout);
     if (st) return reply_error(c, http_code(err.code), err.msg);
     size_t cap = 256, n = 0;
@@ -271,6 +279,36 @@ static enum MHD_Result job_blocks(struct MHD_Connection *c, studio_job *j, query
     return b ? reply(c, MHD_HTTP_OK, "application/json", b, n < cap ? n : cap - 1, 1) : MHD_NO;
 }
 
+/* The blocks' numbers (kire_emphasis_write_stats, as --stats) or picture (kire_plot_blocks, as --plot). */
+static enum MHD_Result job_stats_or_plot(server *s, struct MHD_Connection *c, studio_job *j, query *q, int plot)
+{
+    char path[400], name[200];
+    snprintf(path, sizeof path, "%s/view-%ld%s", s->jobs.dir, atomic_fetch_add(&s->views, 1), plot ? ".png" : ".json");
+    char *dot = strrchr(j->name, '.');
+    snprintf(name, sizeof name, "%.*s.%s", dot ? (int)(dot - j->name) : 100, j->name, plot ? "blocks.png" : "stats.json");
+    kire_motion out;
+    kire_emphasis_report rep;
+    kire_emphasis_metrics met;
+    kire_error err;
+    kire_vmd vout;
+    memset(&met, 0, sizeof met);
+    kire_status st = emphasise(j, q, &vout, &rep, &out, &err);
+    kire_vmd_free(&vout);
+    if (st) return reply_error(c, http_code(err.code), err.msg);
+    if (out.n_frames == rep.base.n_frames) st = kire_emphasis_measure(&rep, &out, &met, &err);
+    char title[300];
+    snprintf(title, sizeof title, "Kire motion blocks: %.200s  (strength %.2g)", j->name, q->opts.emphasis.strength);
+    if (!st) st = plot ? kire_plot_blocks(path, 0, title, &rep, &out, NULL, 0, &err)
+                       : kire_emphasis_write_stats(path, 0, j->name, &q->opts.emphasis, &rep, &met, &err);
+    kire_emphasis_metrics_free(&met);
+    kire_emphasis_report_free(&rep);
+    kire_motion_free(&out);
+    if (st) return reply_error(c, http_code(err.code), err.msg);
+    enum MHD_Result r = reply_file(c, path, plot ? "image/png" : "application/json", name);
+    unlink(path);
+    return r;
+}
+
 /* A VMD job with the query's settings, as kire emphasize IN.vmd does it: the VMD, or the emphasised
  * motion as BVH (view: centimetres, for the page; download: the motion's own unit, as the CLI). */
 static enum MHD_Result vmd_motion(server *s, struct MHD_Connection *c, studio_job *j, query *q, const char *ext, int download,
@@ -280,9 +318,7 @@ static enum MHD_Result vmd_motion(server *s, struct MHD_Connection *c, studio_jo
     kire_motion em;
     kire_emphasis_report rep;
     kire_error err;
-    memset(&out, 0, sizeof out);
-    memset(&em, 0, sizeof em);
-    kire_status st = kire_mmd_emphasize(&j->mmd, &j->vmd, &q->opts.emphasis, &out, &rep, &em, &err);
+    kire_status st = emphasise(j, q, &out, &rep, &em, &err);
     int have_rep = !st, every;
     double moved;
     if (!st && !strcmp(ext, ".vmd") && q->opts.vmd_keys == KIRE_VMD_KEYS_BLOCKS)
@@ -354,6 +390,8 @@ static enum MHD_Result job_request(server *s, struct MHD_Connection *c, const ch
     if (!strcmp(what, "/motion.bvh")) return job_motion(s, c, j, &q, ".bvh", 0);
     if (!strcmp(what, "/download.bvh")) return job_motion(s, c, j, &q, ".bvh", 1);
     if (!strcmp(what, "/download.vmd")) return job_motion(s, c, j, &q, ".vmd", 1);
+    if (!strcmp(what, "/download.stats.json")) return job_stats_or_plot(s, c, j, &q, 0);
+    if (!strcmp(what, "/download.blocks.png")) return job_stats_or_plot(s, c, j, &q, 1);
     if (!strcmp(what, "/settings.json")) {
         struct MHD_Response *r = MHD_create_response_from_buffer(q.json_n, q.json, MHD_RESPMEM_MUST_COPY);
         if (!r) return MHD_NO;

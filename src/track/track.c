@@ -54,8 +54,9 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
         lm->fps = info->fps > 0 ? info->fps : 30;
     }
     if (o.start > 0 && (st = kire_video_seek(v, o.start, err))) goto done;
+    /* Expected frames, for progress: the container's count, else its duration times the rate. */
     int64_t total = info->frame_estimate;
-    if (total > 0 && info->fps > 0) {
+    if ((total > 0 || info->duration > 0) && info->fps > 0) {
         double span = (o.end > 0 ? (o.end < info->duration || info->duration <= 0 ? o.end : info->duration)
                                  : info->duration) - o.start;
         if (span > 0) total = (int64_t)(span * info->fps + 0.5);

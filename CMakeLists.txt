@@ -111,6 +111,7 @@ if(MHD_FOUND)
   install(FILES studio/index.html studio/studio.js studio/studio.css studio/character.js DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio)
   install(FILES studio/node_modules/three/build/three.module.js studio/node_modules/three/build/three.core.js
           DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio/node_modules/three/build OPTIONAL)
+  install(FILES studio/node_modules/three/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio/node_modules/three OPTIONAL)
   install(FILES studio/node_modules/three/examples/jsm/utils/BufferGeometryUtils.js studio/node_modules/three/examples/jsm/utils/SkeletonUtils.js
           DESTINATION ${CMAKE_INSTALL_DATADIR}/kire/studio/node_modules/three/examples/jsm/utils OPTIONAL)
   install(FILES studio/node_modules/three/examples/jsm/loaders/BVHLoader.js studio/node_modules/three/examples/jsm/loaders/GLTFLoader.js

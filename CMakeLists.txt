@@ -35,7 +35,7 @@ find_path(XNNPACK_INCLUDE xnnpack.h)
 find_package(Threads REQUIRED)
 
 file(GLOB KIRE_SOURCES CONFIGURE_DEPENDS
-  src/core/*.c src/nn/*.c src/image/*.c src/pose/*.c src/io/*.c src/track/*.c src/motion/*.c src/fit/*.c src/convert/*.c src/render/*.c src/blocks/*.c src/emphasis/*.c src/mmd/*.c src/score/*.c src/body/*.c)
+  src/core/*.c src/nn/*.c src/image/*.c src/pose/*.c src/io/*.c src/track/*.c src/motion/*.c src/fit/*.c src/convert/*.c src/render/*.c src/blocks/*.c src/emphasis/*.c src/mmd/*.c src/score/*.c src/body/*.c src/silhouette/*.c)
 if(KIRE_WITH_PLOT)
   list(APPEND KIRE_SOURCES src/plot/plot.c)
 else()
@@ -133,6 +133,10 @@ add_executable(kire_bench_emphasis bench/bench_emphasis.c)
 target_include_directories(kire_bench_emphasis PRIVATE src)
 target_link_libraries(kire_bench_emphasis PRIVATE kire)
 target_compile_definitions(kire_bench_emphasis PRIVATE KIRE_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+
+add_executable(kire_bench_silhouette bench/bench_silhouette.c)
+target_include_directories(kire_bench_silhouette PRIVATE src)
+target_link_libraries(kire_bench_silhouette PRIVATE kire m)
 
 add_executable(kire_bench_snap bench/bench_snap.c)
 target_include_directories(kire_bench_snap PRIVATE src)

@@ -33,6 +33,8 @@ bench: build
 	@echo
 	@$(BUILD)/kire_bench_solve
 	@echo
+	@$(BUILD)/kire_bench_silhouette
+	@echo
 	@bench/bench_convert.sh $(BUILD)
 
 bench-truth: build

@@ -1,0 +1,84 @@
+/*
+ * bench_silhouette.c — the seed's silhouette features (centroid, principal
+ * axis, contour, distance maxima) of a 640x480 frame: milliseconds per
+ * frame (issue 16's target: 2 ms), on a T-posed figure and on a full
+ * frame of noise blobs around it (labelling has the most to do there).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "kire/silhouette.h"
+
+enum { W = 640, H = 480 };
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static void rect(unsigned char *m, int x0, int y0, int x1, int y1)
+{
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) m[y * W + x] = 1;
+}
+
+static void figure(unsigned char *m)
+{
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++)
+            if ((x - 320) * (x - 320) + (y - 70) * (y - 70) <= 26 * 26) m[y * W + x] = 1; /* head */
+    rect(m, 311, 94, 329, 112);  /* neck */
+    rect(m, 280, 112, 360, 280); /* torso */
+    rect(m, 130, 118, 280, 136); /* arms out */
+    rect(m, 360, 118, 510, 136);
+    rect(m, 284, 270, 312, 455); /* legs */
+    rect(m, 328, 270, 356, 455);
+}
+
+static double time_features(const unsigned char *m, int *work, int reps, int *n_extrema)
+{
+    kire_sil_features f;
+    kire_error err;
+    double best = 1e30;
+    for (int r = 0; r < reps; r++) {
+        double t0 = now_s();
+        if (kire_silhouette_features(m, W, H, NULL, work, &f, &err)) {
+            fprintf(stderr, "%s\n", err.msg);
+            exit(1);
+        }
+        double dt = now_s() - t0;
+        if (dt < best) best = dt;
+        *n_extrema = f.n_extrema;
+        kire_sil_features_free(&f);
+    }
+    return best * 1000;
+}
+
+int main(void)
+{
+    unsigned char *m = calloc(W * H, 1);
+    int *work = malloc((size_t)W * H * sizeof *work), n;
+    if (!m || !work) return 1;
+    figure(m);
+    printf("# Kire silhouette features, %dx%d, best of 300 (one core)\n\n", W, H);
+    printf("| frame | person pixels | ms per frame | maxima |\n|---|---|---|---|\n");
+    int area = 0;
+    for (int i = 0; i < W * H; i++) area += m[i];
+    double ms = time_features(m, work, 300, &n);
+    printf("| T-posed figure | %d | %.3f | %d |\n", area, ms, n);
+    srand(1);
+    for (int k = 0; k < 400; k++) { /* noise: small blobs everywhere */
+        int x = rand() % (W - 4), y = rand() % (H - 4);
+        rect(m, x, y, x + 1 + rand() % 3, y + 1 + rand() % 3);
+    }
+    ms = time_features(m, work, 300, &n);
+    printf("| the figure with 400 noise blobs | - | %.3f | %d |\n", ms, n);
+    free(work);
+    free(m);
+    return 0;
+}

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 typedef struct server {
@@ -526,6 +527,38 @@ static int find_web(const studio_opts *o, char *out, size_t cap)
     return 0;
 }
 
+/* Listens on o->host:o->port (the default port taken: any free one). NULL when it cannot. */
+static struct MHD_Daemon *listen_on(server *s, const studio_opts *o, struct sockaddr_in *addr)
+{
+    struct MHD_Daemon *d = NULL;
+    for (int attempt = 0; attempt < 2 && !d; attempt++) {
+        if (attempt == 1 && o->port) break; /* a port the user gave: that one or none */
+        addr->sin_port = htons((uint16_t)(attempt == 0 ? (o->port ? o->port : 8421) : 0));
+        d = MHD_start_daemon(MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL, 0, NULL, NULL, on_request, s,
+                             MHD_OPTION_SOCK_ADDR, (struct sockaddr *)addr, MHD_OPTION_THREAD_POOL_SIZE, 4,
+                             MHD_OPTION_CONNECTION_LIMIT, 512, MHD_OPTION_CONNECTION_TIMEOUT, 60, MHD_OPTION_NOTIFY_COMPLETED,
+                             on_completed, s, MHD_OPTION_END);
+    }
+    return d;
+}
+
+/* The page in the user's browser (xdg-open), quietly; a missing browser is no error. Two forks,
+ * so the opener is nobody's child to wait for. */
+static void open_browser(const char *url)
+{
+    pid_t pid = fork();
+    if (pid > 0) {
+        waitpid(pid, NULL, 0);
+        return;
+    }
+    if (pid < 0) return;
+    if (fork() != 0) _exit(0);
+    int devnull = open("/dev/null", O_WRONLY);
+    if (devnull >= 0) dup2(devnull, 1), dup2(devnull, 2);
+    execlp("xdg-open", "xdg-open", url, (char *)NULL);
+    _exit(127);
+}
+
 kire_status studio_serve(const studio_opts *o, volatile int *stop, kire_error *err)
 {
     server *s = calloc(1, sizeof *s);
@@ -548,16 +581,7 @@ kire_status studio_serve(const studio_opts *o, volatile int *stop, kire_error *e
         free(s);
         return st;
     }
-    struct MHD_Daemon *d = NULL;
-    for (int attempt = 0; attempt < 2 && !d; attempt++) {
-        int port = attempt == 0 ? (o->port ? o->port : 8421) : 0; /* the default port taken: any free one */
-        if (attempt == 1 && o->port) break;
-        addr.sin_port = htons((uint16_t)port);
-        d = MHD_start_daemon(MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL, 0, NULL, NULL, on_request, s,
-                             MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&addr, MHD_OPTION_THREAD_POOL_SIZE, 4,
-                             MHD_OPTION_CONNECTION_LIMIT, 512, MHD_OPTION_CONNECTION_TIMEOUT, 60, MHD_OPTION_NOTIFY_COMPLETED,
-                             on_completed, s, MHD_OPTION_END);
-    }
+    struct MHD_Daemon *d = listen_on(s, o, &addr);
     if (!d) {
         studio_jobs_stop(&s->jobs);
         free(s);
@@ -569,15 +593,7 @@ kire_status studio_serve(const studio_opts *o, volatile int *stop, kire_error *e
     snprintf(url, sizeof url, "http://%s:%d/", o->host, port);
     if (!o->quiet) fprintf(stderr, "kire studio: %s (Ctrl-C stops it; uploads are kept in %s until then)\n", url, s->jobs.dir);
     fflush(stderr);
-    if (o->open_browser) {
-        pid_t pid = fork();
-        if (pid == 0) {
-            int devnull = open("/dev/null", O_WRONLY);
-            if (devnull >= 0) dup2(devnull, 1), dup2(devnull, 2);
-            execlp("xdg-open", "xdg-open", url, (char *)NULL);
-            _exit(127);
-        }
-    }
+    if (o->open_browser) open_browser(url);
     while (!*stop) usleep(100 * 1000);
     MHD_stop_daemon(d);
     studio_jobs_stop(&s->jobs);

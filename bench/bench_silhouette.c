@@ -3,6 +3,11 @@
  * axis, contour, distance maxima) of a 640x480 frame: milliseconds per
  * frame (issue 16's target: 2 ms), on a T-posed figure and on a full
  * frame of noise blobs around it (labelling has the most to do there).
+ * With VIDEO TRUTH.json pairs (kire render-demo's clips and truth), the
+ * feature points against the truth: the silhouette from BlazePose's mask,
+ * the head top, hand tips and toe tips within 25 px per 640 px of width
+ * where they stick out (bench/bench_truth.sh runs it on its renders).
+ * usage: kire_bench_silhouette [VIDEO TRUTH.json]...
  */
 #include <math.h>
 #include <stdio.h>
@@ -11,6 +16,7 @@
 #include <time.h>
 
 #include "kire/silhouette.h"
+#include "kire/video.h"
 
 enum { W = 640, H = 480 };
 
@@ -59,8 +65,39 @@ static double time_features(const unsigned char *m, int *work, int reps, int *n_
     return best * 1000;
 }
 
-int main(void)
+/* The feature points of rendered clips against their truth. */
+static int score_clips(int argc, char **argv)
 {
+    printf("| clip | frames | head top | left hand | right hand | left toe | right toe |\n|---|---|---|---|---|---|---|\n");
+    for (int i = 1; i + 1 < argc; i += 2) {
+        kire_error err;
+        kire_video *v;
+        if (kire_video_open(argv[i], &v, &err)) {
+            fprintf(stderr, "%s\n", err.msg);
+            return 1;
+        }
+        double within = 25.0 * kire_video_get_info(v)->width / 640;
+        kire_video_close(v);
+        kire_sil_truth_score s;
+        if (kire_silhouette_score_clip(argv[i], argv[i + 1], NULL, within, &s, &err)) {
+            fprintf(stderr, "%s\n", err.msg);
+            return 1;
+        }
+        const char *name = strrchr(argv[i], '/');
+        printf("| %s | %d", name ? name + 1 : argv[i], s.frames);
+        for (int w = 0; w < 5; w++)
+            if (s.out[w]) printf(" | %.0f %% (%.1f px)", 100.0 * s.hit[w] / s.out[w], s.mean_px[w]);
+            else printf(" | -");
+        printf(" |\n");
+        fflush(stdout);
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    kire_quiet_backend_logs();
+    if (argc > 2) return score_clips(argc, argv);
     unsigned char *m = calloc(W * H, 1);
     int *work = malloc((size_t)W * H * sizeof *work), n;
     if (!m || !work) return 1;

@@ -125,6 +125,16 @@ for v in ../shared/data/videos/*.mp4 ../shared/data/videos/*.avi; do
   echo "| $(basename "$v") | $(g "$b" frames) | $rpp / $rp | $(g "$a" jitter_mm) / $(g "$p" jitter_mm) / $(g "$b" jitter_mm) | $(g "$a" bone_std_mm) / $(g "$b" bone_std_mm) |"
   echo ",{\"clip\": \"$(basename "$v")\", \"method\": \"real clip\", \"reprojection_px\": $rp, \"reprojection_per_frame_px\": $rpp, \"landmarks\": $a, \"per_frame\": $p, \"bvh\": $b}" >> "$T/all.json"
 done
+# The seed's silhouette feature points (issue 16) on Kire's renders: from BlazePose's
+# segmentation mask, the head top, hand tips and toe tips against the truth's pixels.
+if [[ -z "${KIRE_BENCH_METHODS:-}" || "silhouette" =~ $KIRE_BENCH_METHODS ]]; then
+  echo
+  echo "Silhouette feature points (BlazePose's mask): share of the frames where each sticks out with a contour maximum within 25 px per 640 px of width, and the mean distance"
+  echo
+  pairs=()
+  for v in "$CACHE"/*.mp4; do [[ -f "${v%.mp4}.json" ]] && pairs+=("$v" "${v%.mp4}.json"); done
+  ((${#pairs[@]})) && "$ROOT/$BUILD/kire_bench_silhouette" "${pairs[@]}"
+fi
 echo "]" >> "$T/all.json"
 { echo "{\"date\": \"$(date -u +%Y-%m-%d)\", \"machine\": \"$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')\", \"rows\": "; cat "$T/all.json"; echo "}"; } > "$OUT.tmp"
 mv "$OUT.tmp" "$OUT"

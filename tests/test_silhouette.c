@@ -3,6 +3,7 @@
  * and feet, a figure with its arms down, noise beside the person, the contour's own
  * properties, and an empty frame. */
 #include <math.h>
+#include <stdio.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -11,6 +12,7 @@
 
 #include <cmocka.h>
 
+#include "kire/render.h"
 #include "kire/silhouette.h"
 
 enum { W = 400, H = 400 };
@@ -220,14 +222,44 @@ static void test_edge_cases(void **state)
     free(m);
 }
 
+/* Kire's rendered figure (640x480, exact truth), the silhouette from BlazePose's segmentation
+ * mask: the head top, hand tips and toe tips within 25 px in 90 % of the frames where each
+ * sticks out (issue 16's target). */
+static void test_rendered_figure(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/kire-sil-XXXXXX", video[64], truth[64], cmd[96];
+    assert_non_null(mkdtemp(dir));
+    snprintf(video, sizeof video, "%s/d.mp4", dir);
+    snprintf(truth, sizeof truth, "%s/t.json", dir);
+    kire_demo_clip_opts o;
+    kire_demo_clip_opts_default(&o);
+    o.truth_json = truth;
+    kire_error err;
+    if (kire_render_demo_clip(video, &o, &err)) fail_msg("%s", err.msg);
+    kire_sil_truth_score s;
+    if (kire_silhouette_score_clip(video, truth, NULL, 25, &s, &err)) fail_msg("%s", err.msg);
+    static const char *const names[5] = {"head top", "left hand", "right hand", "left toe", "right toe"};
+    print_message("%d frames with a silhouette\n", s.frames);
+    for (int w = 0; w < 5; w++) {
+        print_message("%-10s within 25 px in %d of %d frames, mean %.1f px\n", names[w], s.hit[w], s.out[w], s.mean_px[w]);
+        if (s.out[w] && s.hit[w] < 0.9 * s.out[w]) fail_msg("%s: %d of %d", names[w], s.hit[w], s.out[w]);
+    }
+    assert_true(s.frames >= 110 && s.out[0] == s.frames && s.out[1] + s.out[2] > 100);
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
 int main(void)
 {
+    kire_quiet_backend_logs();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ellipse),
         cmocka_unit_test(test_star),
         cmocka_unit_test(test_figure_t_pose),
         cmocka_unit_test(test_arms_down_and_noise),
         cmocka_unit_test(test_edge_cases),
+        cmocka_unit_test(test_rendered_figure),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

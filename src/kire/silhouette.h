@@ -59,6 +59,25 @@ kire_status kire_silhouette_features(const unsigned char *mask, int width, int h
                                      int *work, kire_sil_features *out, kire_error *err);
 void kire_sil_features_free(kire_sil_features *f);
 
+/* A silhouette from per-pixel person probabilities prob[n] (BlazePose's
+ * segmentation mask, kire_pose_result.mask): mask[i] = prob[i] > threshold. */
+void kire_silhouette_from_mask(const float *prob, size_t n, float threshold, unsigned char *mask);
+
+/* How the feature points match a clip's truth (kire render-demo's truth file): for the head
+ * top, hand tips and toe tips, in the frames where each sticks out (hands: more than
+ * 60 px from the hips-neck segment; the head and toes always), how often the nearest maximum
+ * is within within_px, and the mean distance. */
+typedef struct kire_sil_truth_score {
+    int frames;
+    int out[5], hit[5];            /* head top, left hand, right hand, left toe, right toe */
+    double mean_px[5];
+} kire_sil_truth_score;
+
+/* Tracks video with BlazePose's segmentation on (models: track's), takes each frame's
+ * silhouette from its mask, and scores its maxima against truth_json. */
+kire_status kire_silhouette_score_clip(const char *video, const char *truth_json, const kire_track_opts *track, double within_px,
+                                       kire_sil_truth_score *out, kire_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -20,6 +20,11 @@ void kire_sil_opts_default(kire_sil_opts *o)
     o->keep_largest = 1;
 }
 
+void kire_silhouette_from_mask(const float *prob, size_t n, float threshold, unsigned char *mask)
+{
+    for (size_t i = 0; i < n; i++) mask[i] = prob[i] > threshold;
+}
+
 void kire_sil_features_free(kire_sil_features *f)
 {
     free(f->contour);

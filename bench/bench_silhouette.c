@@ -99,7 +99,7 @@ int main(int argc, char **argv)
     kire_quiet_backend_logs();
     if (argc > 2) return score_clips(argc, argv);
     unsigned char *m = calloc(W * H, 1);
-    int *work = malloc((size_t)W * H * sizeof *work), n;
+    int *work = malloc(2 * (size_t)W * H * sizeof *work), n;
     if (!m || !work) return 1;
     figure(m);
     printf("# Kire silhouette features, %dx%d, best of 300 (one core)\n\n", W, H);

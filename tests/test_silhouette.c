@@ -159,7 +159,7 @@ static void test_arms_down_and_noise(void **state)
     unsigned char *m = calloc(W * H, 1);
     figure(m, 0);
     fill_disc(m, 360, 40, 6); /* noise: a small blob apart from the person */
-    int *work = malloc((size_t)W * H * sizeof *work);
+    int *work = malloc(2 * (size_t)W * H * sizeof *work);
     kire_sil_features f;
     kire_error err;
     assert_int_equal(kire_silhouette_features(m, W, H, NULL, work, &f, &err), KIRE_OK);

@@ -54,7 +54,8 @@ typedef struct kire_sil_features {
 
 /* The features of a silhouette (width x height bytes, non-zero = person).
  * KIRE_ERR_NO_PERSON when it is empty, KIRE_ERR_ARG, KIRE_ERR_NOMEM. work
- * may be NULL, or a buffer of width*height ints reused across frames. */
+ * may be NULL, or a buffer of 2*width*height ints reused across frames (so
+ * a clip's frames allocate nothing but their contours). */
 kire_status kire_silhouette_features(const unsigned char *mask, int width, int height, const kire_sil_opts *opts,
                                      int *work, kire_sil_features *out, kire_error *err);
 void kire_sil_features_free(kire_sil_features *f);

@@ -216,9 +216,9 @@ kire_status kire_silhouette_features(const unsigned char *mask, int width, int h
     if (opts) o = *opts;
     else kire_sil_opts_default(&o);
     const size_t N = (size_t)width * height;
-    int *label = work ? work : malloc(N * sizeof *label), *stack = malloc(N * sizeof *stack);
+    int *own = work ? NULL : malloc(2 * N * sizeof *own), *label = work ? work : own, *stack = label ? label + N : NULL;
     kire_status st = KIRE_OK;
-    if (!label || !stack) {
+    if (!label) {
         st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory for a %dx%d silhouette", width, height);
         goto done;
     }
@@ -249,8 +249,7 @@ kire_status kire_silhouette_features(const unsigned char *mask, int width, int h
         if (along > best) best = along, out->head = e;
     }
 done:
-    if (!work) free(label);
-    free(stack);
+    free(own);
     if (st) kire_sil_features_free(out), out->head = -1;
     return st;
 }

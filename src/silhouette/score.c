@@ -38,7 +38,7 @@ static kire_status on_frame(void *user, const kire_track_frame *tf, kire_error *
         free(c->work);
         c->cap = (size_t)W * H;
         c->mask = malloc(c->cap);
-        c->work = malloc(c->cap * sizeof *c->work);
+        c->work = malloc(2 * c->cap * sizeof *c->work);
         if (!c->mask || !c->work) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     }
     kire_silhouette_from_mask(tf->result->mask, (size_t)W * H, 0.5f, c->mask);

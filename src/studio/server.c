@@ -280,13 +280,25 @@ static enum MHD_Result job_blocks(struct MHD_Connection *c, studio_job *j, query
     return b ? reply(c, MHD_HTTP_OK, "application/json", b, n < cap ? n : cap - 1, 1) : MHD_NO;
 }
 
+/* A new temporary output in the private folder, ending in ext. */
+static void view_path(server *s, const char *ext, char path[400])
+{
+    snprintf(path, 400, "%s/view-%ld%s", s->jobs.dir, atomic_fetch_add(&s->views, 1), ext);
+}
+
+/* The download's name: the user's file name with its extension replaced by suffix. */
+static void download_name(const studio_job *j, const char *suffix, char name[200])
+{
+    const char *dot = strrchr(j->name, '.');
+    snprintf(name, 200, "%.*s%s", dot ? (int)(dot - j->name) : 100, j->name, suffix);
+}
+
 /* The blocks' numbers (kire_emphasis_write_stats, as --stats) or picture (kire_plot_blocks, as --plot). */
 static enum MHD_Result job_stats_or_plot(server *s, struct MHD_Connection *c, studio_job *j, query *q, int plot)
 {
     char path[400], name[200];
-    snprintf(path, sizeof path, "%s/view-%ld%s", s->jobs.dir, atomic_fetch_add(&s->views, 1), plot ? ".png" : ".json");
-    char *dot = strrchr(j->name, '.');
-    snprintf(name, sizeof name, "%.*s.%s", dot ? (int)(dot - j->name) : 100, j->name, plot ? "blocks.png" : "stats.json");
+    view_path(s, plot ? ".png" : ".json", path);
+    download_name(j, plot ? ".blocks.png" : ".stats.json", name);
     kire_motion out;
     kire_emphasis_report rep;
     kire_emphasis_metrics met;
@@ -343,11 +355,10 @@ static enum MHD_Result vmd_motion(server *s, struct MHD_Connection *c, studio_jo
 static enum MHD_Result job_motion(server *s, struct MHD_Connection *c, studio_job *j, query *q, const char *ext, int download)
 {
     char path[400], name[200];
-    snprintf(path, sizeof path, "%s/view-%ld%s", s->jobs.dir, atomic_fetch_add(&s->views, 1), ext);
+    view_path(s, ext, path);
+    download_name(j, ext, name);
     kire_convert_summary sum;
     kire_error err;
-    char *dot = strrchr(j->name, '.');
-    snprintf(name, sizeof name, "%.*s%s", dot ? (int)(dot - j->name) : 100, j->name, ext);
     if (j->is_vmd) return vmd_motion(s, c, j, q, ext, download, path, name);
     if (kire_convert_motion(&j->fitted, path, &q->opts, &sum, &err)) return reply_error(c, http_code(err.code), err.msg);
     enum MHD_Result r = reply_file(c, path, !strcmp(ext, ".vmd") ? "application/octet-stream" : "text/plain; charset=utf-8",
@@ -380,9 +391,8 @@ static enum MHD_Result job_request(server *s, struct MHD_Connection *c, const ch
     if (!strcmp(what, "/landmarks.json")) return job_landmarks(c, j);
     if (!strcmp(what, "/download.landmarks.json")) { /* Kire's landmark file, as kire landmarks writes it */
         char p[4400], name[200];
-        char *dot = strrchr(j->name, '.');
+        download_name(j, ".landmarks.json", name);
         snprintf(p, sizeof p, "%s.landmarks.json", j->path);
-        snprintf(name, sizeof name, "%.*s.landmarks.json", dot ? (int)(dot - j->name) : 100, j->name);
         return reply_file(c, p, "application/json", name);
     }
     query q;

@@ -108,6 +108,7 @@ for entry in "${clips[@]}"; do
   method "$name" "raw landmarks, detect every frame (--static)" landmarks --static
   method "$name" "Kire whole-clip solve, --static" bvh --static
   method "$name" "Kire whole-clip solve + emphasis 1" bvh --emphasis 1
+  method "$name" "silhouette estimator (seed, BlazePose's mask)" bvh --estimator silhouette
 done
 # Real clips (no ground truth): reprojection of the fitted skeleton on the image
 # landmarks, and each output's own jitter and bone-length spread.
@@ -125,11 +126,11 @@ for v in ../shared/data/videos/*.mp4 ../shared/data/videos/*.avi; do
   echo "| $(basename "$v") | $(g "$b" frames) | $rpp / $rp | $(g "$a" jitter_mm) / $(g "$p" jitter_mm) / $(g "$b" jitter_mm) | $(g "$a" bone_std_mm) / $(g "$b" bone_std_mm) |"
   echo ",{\"clip\": \"$(basename "$v")\", \"method\": \"real clip\", \"reprojection_px\": $rp, \"reprojection_per_frame_px\": $rpp, \"landmarks\": $a, \"per_frame\": $p, \"bvh\": $b}" >> "$T/all.json"
 done
-# The seed's silhouette feature points (issue 16) on Kire's renders: from BlazePose's
-# segmentation mask, the head top, hand tips and toe tips against the truth's pixels.
+# The seed's silhouette feature points (issue 16) on Kire's renders: the head top, hand tips
+# and toe tips against the truth's pixels, from the silhouette estimator and from BlazePose.
 if [[ -z "${KIRE_BENCH_METHODS:-}" || "silhouette" =~ $KIRE_BENCH_METHODS ]]; then
   echo
-  echo "Silhouette feature points (BlazePose's mask): share of the frames where each sticks out with a contour maximum within 25 px per 640 px of width, and the mean distance"
+  echo "Silhouette estimator against BlazePose, 2D: share of the frames where each point sticks out with the point within 25 px per 640 px of width, and the mean distance"
   echo
   pairs=()
   for v in "$CACHE"/*.mp4; do [[ -f "${v%.mp4}.json" ]] && pairs+=("$v" "${v%.mp4}.json"); done

@@ -348,6 +348,66 @@ typedef struct kire_video_info {
     char container[32];
 } kire_video_info;
 
+/* kire_track_opts.estimator: where the body's feature points come from. */
+typedef enum kire_estimator {
+    KIRE_ESTIMATOR_BLAZEPOSE = 0,  /* BlazePose's landmark model (default) */
+    KIRE_ESTIMATOR_SILHOUETTE = 1  /* the seed's own: silhouette, centroid, principal axis, contour maxima and
+                                      skin regions, lifted onto a body of kire_track_opts.body_height */
+} kire_estimator;
+
+/* kire_track_opts.silhouette: where the silhouette estimator's silhouette comes from. */
+typedef enum kire_silhouette_source {
+    KIRE_SILHOUETTE_MASK = 0,       /* BlazePose's segmentation mask (default) */
+    KIRE_SILHOUETTE_BACKGROUND = 1  /* subtraction of a background estimated from the clip (the per-pixel median
+                                       of frames spread over it: needs a still camera and a person who moves
+                                       about); no learned model */
+} kire_silhouette_source;
+
+/* The silhouette estimator's five tracked points, in this order. */
+enum { KIRE_SIL_HEAD = 0, KIRE_SIL_LEFT_HAND, KIRE_SIL_RIGHT_HAND, KIRE_SIL_LEFT_FOOT, KIRE_SIL_RIGHT_FOOT, KIRE_SIL_POINTS };
+
+/* Names of the tracked points ("head", "left_hand", ...), as in --seed-points files. */
+KIRE_API extern const char *const kire_silhouette_point_names[KIRE_SIL_POINTS];
+
+/* One frame of the silhouette estimator (pixels, x right, y down). */
+typedef struct kire_silhouette_frame {
+    int width, height;
+    const uint8_t *mask;           /* width*height, non-zero = person (the largest region) */
+    double cx, cy;                 /* centroid */
+    double axis_angle;             /* principal axis against +x, radians, y down */
+    double axis_major, axis_minor; /* standard deviations along and across it */
+    int n_contour;
+    const int (*contour)[2];       /* the outer contour, 8-connected, in order */
+    int n_maxima;
+    float maxima[16][2];           /* local maxima of the distance-to-centroid curve, by prominence */
+    int n_skin;
+    float skin[8][2];              /* centres of skin-coloured regions other than the face */
+    float point[KIRE_SIL_POINTS][2]; /* the tracked points (KIRE_SIL_HEAD, ...) */
+    int found[KIRE_SIL_POINTS];    /* 1: seen this frame; 0: carried from the last frames with the body */
+} kire_silhouette_frame;
+
+/* The silhouette estimator's features of every frame of a clip, kept for
+ * drawing (kire_track_opts.silhouette_out): frame[i] is tracking frame i
+ * at time[i] seconds; its mask is NULL and its contour every second
+ * point (owned here). Zero-initialise; release with
+ * kire_silhouette_track_free. */
+typedef struct kire_silhouette_track {
+    int n_frames, capacity;
+    double *time;                  /* [n_frames] seconds */
+    kire_silhouette_frame *frame;  /* [n_frames]; n_contour 0 where nobody was found */
+} kire_silhouette_track;
+
+/* Releases t's arrays and zeroes it. */
+KIRE_API void kire_silhouette_track_free(kire_silhouette_track *t);
+/* The recorded frame nearest to time t (seconds), or NULL when t is more
+ * than half a frame from every recorded one (or nothing is recorded). */
+KIRE_API const kire_silhouette_frame *kire_silhouette_track_at(const kire_silhouette_track *t, double time);
+/* Draws f on img as the seed's figures show it: the contour, the centroid
+ * and principal axis, the contour's maxima (small rings), the skin regions
+ * (pink) and the five tracked points (filled when seen this frame: head
+ * white, left orange, right blue). */
+KIRE_API void kire_draw_silhouette(kire_image *img, const kire_silhouette_frame *f);
+
 /* What the tracking stage hands a kire_frame_fn for every decoded frame in
  * range; every pointer is valid during the call only. */
 typedef struct kire_track_frame {
@@ -356,6 +416,8 @@ typedef struct kire_track_frame {
     const kire_image *image;       /* upright RGB frame */
     const kire_pose_result *result;
     const kire_video_info *video;  /* the source's size, rate, codec */
+    const kire_silhouette_frame *silhouette; /* the silhouette estimator's features; NULL for BlazePose or
+                                                when nobody is found */
 } kire_track_frame;
 
 /* Called for each tracked frame; a status other than KIRE_OK stops tracking
@@ -374,6 +436,13 @@ typedef struct kire_track_opts {
     const char *landmarks_out;  /* optional: write the landmarks as JSON here (README, "Landmark files") */
     int overwrite;              /* landmarks_out may replace an existing regular file */
     const char *source_name;    /* the "source" written in landmarks_out; NULL: the path */
+    kire_estimator estimator;   /* KIRE_ESTIMATOR_BLAZEPOSE (default) or _SILHOUETTE */
+    kire_silhouette_source silhouette; /* silhouette estimator: KIRE_SILHOUETTE_MASK (default) or _BACKGROUND */
+    const char *seed_points;    /* silhouette estimator: optional JSON of the five points' pixels in the first
+                                   frame, {"head": [x, y], "left_hand": ..., "right_foot": [x, y]} */
+    double body_height;         /* silhouette estimator: the person's height, metres (0 = 1.70) */
+    kire_silhouette_track *silhouette_out; /* silhouette estimator, optional: every frame's features are
+                                              appended here (for overlays and plots) */
 } kire_track_opts;
 
 /* Fills o with the defaults (kire_pose_opts_default, whole clip). */
@@ -388,6 +457,7 @@ typedef struct kire_track_summary {
     double infer_ms;                    /* total model time */
     const char *backend;                /* kernels the landmark model ran on: "xnnpack" or "reference" */
     char backend_note[KIRE_ERROR_MSG_MAX]; /* why KIRE_NN_AUTO fell back to the reference kernels, "" if it did not */
+    int64_t points_found[KIRE_SIL_POINTS]; /* silhouette estimator: frames in which each point was seen */
 } kire_track_summary;
 
 /* A clip's landmarks as flat arrays (frames x 33): image[f*33*5 + k*5 + c]

@@ -240,12 +240,15 @@ static void test_rendered_figure(void **state)
     kire_sil_truth_score s;
     if (kire_silhouette_score_clip(video, truth, NULL, 25, &s, &err)) fail_msg("%s", err.msg);
     static const char *const names[5] = {"head top", "left hand", "right hand", "left toe", "right toe"};
-    print_message("%d frames with a silhouette\n", s.frames);
-    for (int w = 0; w < 5; w++) {
-        print_message("%-10s within 25 px in %d of %d frames, mean %.1f px\n", names[w], s.hit[w], s.out[w], s.mean_px[w]);
-        if (s.out[w] && s.hit[w] < 0.9 * s.out[w]) fail_msg("%s: %d of %d", names[w], s.hit[w], s.out[w]);
-    }
-    assert_true(s.frames >= 110 && s.out[0] == s.frames && s.out[1] + s.out[2] > 100);
+    print_message("%d frames with a silhouette\n", s.frames[0]);
+    for (int k = 0; k < 2; k++)
+        for (int w = 0; w < 5; w++) {
+            print_message("%s %-10s within 25 px in %d of %d frames, mean %.1f px\n", k ? "tracked" : "maximum", names[w],
+                          s.hit[k][w], s.out[k][w], s.mean_px[k][w]);
+            if (s.out[k][w] && s.hit[k][w] < 0.9 * s.out[k][w]) fail_msg("%s: %d of %d", names[w], s.hit[k][w], s.out[k][w]);
+        }
+    assert_true(s.frames[0] >= 110 && s.out[1][0] == s.frames[1] && s.out[1][1] + s.out[1][2] > 100);
+    assert_true(s.out[2][1] == s.out[1][1] && s.out[2][3] == s.out[1][3]); /* BlazePose scored on the same frames */
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     assert_int_equal(system(cmd), 0);
 }

@@ -485,6 +485,16 @@ static int need_io(const cli_opts *o, int need_output)
     return -1;
 }
 
+/* The silhouette estimator's line: in how many frames each point was seen. */
+static void print_silhouette(const kire_track_opts *t, const kire_track_summary *s)
+{
+    if (t->estimator != KIRE_ESTIMATOR_SILHOUETTE) return;
+    fprintf(stderr, "kire: silhouette (%s): seen in", t->silhouette == KIRE_SILHOUETTE_BACKGROUND ? "background subtracted" : "BlazePose's mask");
+    for (int k = 0; k < KIRE_SIL_POINTS; k++)
+        fprintf(stderr, "%s %s %lld", k ? "," : "", kire_silhouette_point_names[k], (long long)s->points_found[k]);
+    fprintf(stderr, " of %lld frames with a person\n", (long long)s->frames_with_person);
+}
+
 static int cmd_landmarks(int argc, char **argv)
 {
     cli_opts o;
@@ -510,6 +520,7 @@ static int cmd_landmarks(int argc, char **argv)
     if (!o.quiet)
         fprintf(stderr, "kire: %lld frames, person found in %lld, %.1f fps -> %s\n", (long long)sum.frames,
                 (long long)sum.frames_with_person, sum.seconds > 0 ? sum.frames / sum.seconds : 0.0, o.output);
+    if (!o.quiet) print_silhouette(&track, &sum);
     return 0;
 }
 
@@ -564,6 +575,7 @@ static int cmd_convert(int argc, char **argv)
                             "%d frames corrected\n",
                     sum.pen_frames_before, sum.pen_max_before_m * 100, sum.pen_frames_after, sum.pen_max_after_m * 100,
                     sum.pen_frames_changed);
+        print_silhouette(&o.conv.track, &sum.track);
         if (o.conv.overlay_out) fprintf(stderr, "kire: overlay -> %s\n", o.conv.overlay_out);
         if (o.conv.landmarks_out) fprintf(stderr, "kire: landmarks -> %s\n", o.conv.landmarks_out);
     }
@@ -618,6 +630,8 @@ typedef struct emph_job {
     kire_fit_info fit;            /* a video's camera and timeline (thumbnails) */
     kire_emphasis_report rep;
     int have_rep;
+    kire_silhouette_track sil;    /* the silhouette estimator's features, drawn on the plot's thumbnails */
+    kire_track_summary track;
 } emph_job;
 
 /* Every output checked before any work: exists, collides, extension. */
@@ -675,7 +689,8 @@ static kire_status emph_motion(emph_job *j, kire_error *err)
         kire_track_opts track = o->conv.track;
         track.progress = progress_cb;
         track.progress_user = &ps;
-        st = kire_motion_from_video(o->input, &track, &o->conv.fit, &j->in, &j->fit, NULL, err);
+        if (o->plot && track.estimator == KIRE_ESTIMATOR_SILHOUETTE) track.silhouette_out = &j->sil;
+        st = kire_motion_from_video(o->input, &track, &o->conv.fit, &j->in, &j->fit, &j->track, err);
         if (ps.show) fputc('\n', stderr);
     } else {
         st = kire_bvh_read(o->input, NULL, &j->in, err);
@@ -703,7 +718,10 @@ static kire_status emph_plot(const emph_job *j, kire_error *err)
     }
     kire_error terr; /* thumbnails are a nicety: a clip that will not decode again just has none */
     if (nw && kire_video_frames_at(j->o->input, j->fit.start_time, j->in.frame_time, want, nw, imgs, &nt, &terr)) nt = 0;
-    for (int i = 0; i < nt; i++) thumbs[i] = (kire_plot_thumb){want[i], &imgs[i]};
+    for (int i = 0; i < nt; i++) {
+        kire_draw_silhouette(&imgs[i], kire_silhouette_track_at(&j->sil, j->fit.start_time + want[i] * j->in.frame_time));
+        thumbs[i] = (kire_plot_thumb){want[i], &imgs[i]};
+    }
     char title[512];
     snprintf(title, sizeof title, "Kire motion blocks: %.200s  (strength %.2g)", j->o->input, j->o->conv.emphasis.strength);
     kire_status st = kire_plot_blocks(j->o->plot, j->o->force, title, &j->rep, &j->out, thumbs, nt, err);
@@ -735,11 +753,13 @@ static int cmd_emphasize_or_blocks(int argc, char **argv, int is_blocks)
     if (!st && o.stats) st = kire_emphasis_write_stats(o.stats, o.force, o.input, &o.conv.emphasis, &j.rep, &met, &err);
     if (!st && o.plot) st = emph_plot(&j, &err);
     if (!st && !o.quiet) {
+        if (j.from_video) print_silhouette(&o.conv.track, &j.track);
         print_limbs(&j.rep, &met);
         print_penetration(&j.rep);
         if (o.output) fprintf(stderr, "kire: %d frames -> %s\n", j.out.n_frames, o.output);
     }
     kire_emphasis_metrics_free(&met);
+    kire_silhouette_track_free(&j.sil);
     if (j.have_rep) kire_emphasis_report_free(&j.rep);
     kire_motion_free(&j.out);
     kire_motion_free(&j.in);

@@ -44,9 +44,10 @@ void kire_draw_skeleton(kire_image *img, const kire_motion *m, const float *wp, 
     }
 }
 
+/* The video with the fitted skeleton drawn on it (and, from the silhouette estimator, its features). */
 static kire_status write_overlay(const char *input, const char *path, int overwrite, const kire_convert_opts *o,
-                                 const kire_motion *m, const kire_fit_info *fit, kire_video_writer **out,
-                                 kire_error *err)
+                                 const kire_motion *m, const kire_fit_info *fit, const kire_silhouette_track *sil,
+                                 kire_video_writer **out, kire_error *err)
 {
     *out = NULL;
     kire_video *v;
@@ -77,6 +78,7 @@ static kire_status write_overlay(const char *input, const char *path, int overwr
         if (!canvas.data && (st = kire_image_alloc(&canvas, f->width, f->height, err))) break;
         for (int r = 0; r < f->height; r++)
             memcpy(canvas.data + (size_t)r * canvas.stride, f->data + (size_t)r * f->stride, (size_t)f->width * 3);
+        if (sil) kire_draw_silhouette(&canvas, kire_silhouette_track_at(sil, t));
         int k = (int)lround((t - fit->start_time) / m->frame_time);
         if (k >= 0 && k < m->n_frames) kire_draw_skeleton(&canvas, m, wp, ep, k, fit);
         if ((st = kire_video_writer_frame(w, &canvas, err))) break;
@@ -343,6 +345,8 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     kire_atomic_file bvh;
     memset(&bvh, 0, sizeof bvh);
     kire_video_writer *overlay = NULL;
+    kire_silhouette_track sil;
+    memset(&sil, 0, sizeof sil);
     /* Every output goes into one batch: placed together at the end, or none. */
     kire_output_batch_begin();
     kire_track_opts to = o.track;
@@ -350,13 +354,16 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     if (o.fit.solver == KIRE_FIT_CLIP) to.pose.smooth_landmarks = 0;
     to.landmarks_out = o.landmarks_out;
     to.overwrite = o.overwrite;
+    const int draw_sil = o.overlay_out && to.estimator == KIRE_ESTIMATOR_SILHOUETTE;
+    if (draw_sil && !to.silhouette_out) to.silhouette_out = &sil;
     if ((st = kire_track_video(input, &to, &lm, &s.track, err))) goto fail;
     if ((st = kire_fit_motion(&lm, &o.fit, &m, &s.fit, err))) {
         if (st == KIRE_ERR_NO_PERSON) kire_error_prefix(err, "%s", input);
         goto fail;
     }
     if ((st = reprojection_error(&m, &lm, &s.fit, &s.reproj_px, err))) goto fail;
-    if (o.overlay_out && (st = write_overlay(input, o.overlay_out, o.overwrite, &o, &m, &s.fit, &overlay, err))) goto fail;
+    if (o.overlay_out && (st = write_overlay(input, o.overlay_out, o.overwrite, &o, &m, &s.fit,
+                                                  draw_sil ? to.silhouette_out : NULL, &overlay, err))) goto fail;
     if ((st = finish_motion(&m, &o, format, have_model ? &model : NULL, bvh_out, &bvh, &s, err))) goto fail;
     /* Everything succeeded: commit the outputs, all of them or none. */
     if ((st = kire_atomic_commit(&bvh, err))) goto fail;
@@ -371,6 +378,7 @@ kire_status kire_convert(const char *input, const char *bvh_out, const kire_conv
     s.seconds = kire_clock_seconds() - t_start;
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
+    kire_silhouette_track_free(&sil);
     if (have_model) kire_mmd_model_free(&model);
     if (sum) *sum = s;
     return KIRE_OK;
@@ -381,6 +389,7 @@ fail:
 fail_placed:
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
+    kire_silhouette_track_free(&sil);
     if (have_model) kire_mmd_model_free(&model);
     if (sum) *sum = s;
     return st;

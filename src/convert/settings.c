@@ -50,6 +50,8 @@ static const choice models[] = {{"lite", KIRE_POSE_LITE}, {"full", KIRE_POSE_FUL
 static const choice backends[] = {{"auto", KIRE_NN_AUTO}, {"xnnpack", KIRE_NN_XNNPACK}, {"reference", KIRE_NN_REFERENCE}, {NULL, 0}};
 static const choice formats[] = {{"bvh", KIRE_FORMAT_BVH}, {"vmd", KIRE_FORMAT_VMD}, {NULL, 0}};
 static const choice keys[] = {{"every", KIRE_VMD_KEYS_EVERY_FRAME}, {"blocks", KIRE_VMD_KEYS_BLOCKS}, {NULL, 0}};
+static const choice estimators[] = {{"blazepose", KIRE_ESTIMATOR_BLAZEPOSE}, {"silhouette", KIRE_ESTIMATOR_SILHOUETTE}, {NULL, 0}};
+static const choice silhouettes[] = {{"mask", KIRE_SILHOUETTE_MASK}, {"background", KIRE_SILHOUETTE_BACKGROUND}, {NULL, 0}};
 static const choice segmentations[] = {{"beats", KIRE_SEG_BEATS}, {"seed", KIRE_SEG_SEED}, {NULL, 0}};
 
 static kire_status set_smooth(kire_convert_opts *o, const char *v, kire_error *err);
@@ -72,6 +74,14 @@ static const entry table[] = {
      .range_msg = "needs a whole number 1..256"},
     {{"backend", "auto|xnnpack|reference", G_TRACK, "inference kernels"}, .kind = K_CHOICE, .off = OFF(track.pose.backend), .choices = backends},
     {{"static", NULL, G_TRACK, "detect on every frame, no tracking or smoothing"}, .kind = K_SWITCH, .off = OFF(track.pose.static_image_mode), .lo = 1},
+    {{"estimator", "blazepose|silhouette", G_TRACK, "feature points from BlazePose, or the seed's silhouette method"}, .kind = K_CHOICE,
+     .off = OFF(track.estimator), .choices = estimators},
+    {{"silhouette", "mask|background", G_TRACK, "silhouette estimator: BlazePose's mask, or the clip's background subtracted"},
+     .kind = K_CHOICE, .off = OFF(track.silhouette), .choices = silhouettes},
+    {{"seed-points", "FILE.json", G_TRACK, "silhouette estimator: the five points' pixels in the first frame"}, .kind = K_STRING,
+     .off = OFF(track.seed_points)},
+    {{"body-height", "M", G_TRACK, "silhouette estimator: the person's height in metres (default 1.70)"}, .kind = K_DOUBLE,
+     .off = OFF(track.body_height), .lo = 0.5, .hi = 3, .range_msg = "needs metres, 0.5..3"},
     /* ---- fit and outputs (convert) ---- */
     {{"fov", "DEG", G_FIT, "camera field of view across the longer image side"}, .kind = K_DOUBLE, .off = OFF(fit.fov_deg), .lo = 10, .hi = 170,
      .range_msg = "needs degrees between 10 and 170"},

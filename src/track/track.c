@@ -4,6 +4,7 @@
  */
 #include "kire/clock.h"
 #include "kire/landmarks.h"
+#include "kire/silhouette.h"
 #include "kire/video.h"
 
 #include <stdio.h>
@@ -29,19 +30,26 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
         return kire_error_set(err, KIRE_ERR_ARG, "--end (%.3f s) must be after --start (%.3f s)", o.end, o.start);
     kire_video *v = NULL;
     kire_pose *pose = NULL;
+    kire_sil_estimator *sil = NULL;
     kire_landmarks_writer json;
     int json_open = 0;
     kire_status st = kire_video_open(path, &v, err);
     if (st) return st;
     const kire_video_info *info = kire_video_get_info(v);
     if (info->is_image) o.pose.static_image_mode = 1;
-    if ((st = kire_pose_create(&o.pose, &pose, err))) goto done;
-    const char *note;
-    s.backend = kire_pose_backend(pose, &note);
-    snprintf(s.backend_note, sizeof s.backend_note, "%s", note);
+    const int silhouette = o.estimator == KIRE_ESTIMATOR_SILHOUETTE;
+    if (silhouette && (st = kire_sil_estimator_create(path, &o, info, &sil, err))) goto done;
+    /* The silhouette from the background needs no model; from the mask, BlazePose's with segmentation. */
+    if (silhouette && o.silhouette == KIRE_SILHOUETTE_MASK) o.pose.enable_segmentation = 1;
+    if (!silhouette || o.silhouette == KIRE_SILHOUETTE_MASK) {
+        if ((st = kire_pose_create(&o.pose, &pose, err))) goto done;
+        const char *note;
+        s.backend = kire_pose_backend(pose, &note);
+        snprintf(s.backend_note, sizeof s.backend_note, "%s", note);
+    } else s.backend = "none";
     if (o.landmarks_out) {
         kire_landmarks_meta meta = {o.source_name ? o.source_name : path, info->width, info->height, info->fps,
-                                    kire_pose_model_name(o.pose.model)};
+                                    silhouette ? "silhouette" : kire_pose_model_name(o.pose.model)};
         if ((st = kire_landmarks_writer_open(&json, o.landmarks_out, &meta, o.overwrite, err))) goto done;
         json_open = 1;
     }
@@ -71,10 +79,21 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
         if (o.end > 0 && t >= o.end) break;
         double tf = o.fixed_timestep > 0 ? (double)(s.frames + 1) * o.fixed_timestep : t;
         kire_pose_result r;
-        if ((st = kire_pose_process(pose, frame, tf, &r, err))) goto done;
-        double dms, lms;
-        kire_pose_last_timing(pose, &dms, &lms);
-        s.infer_ms += dms + lms;
+        memset(&r, 0, sizeof r);
+        if (pose) {
+            if ((st = kire_pose_process(pose, frame, tf, &r, err))) goto done;
+            double dms, lms;
+            kire_pose_last_timing(pose, &dms, &lms);
+            s.infer_ms += dms + lms;
+        }
+        const kire_silhouette_frame *sf = NULL;
+        if (sil) {
+            const float *mask = r.present ? r.mask : NULL;
+            if ((st = kire_sil_estimator_frame(sil, frame, mask, &r, &sf, err))) goto done;
+            r.mask = mask;
+            for (int k = 0; sf && k < KIRE_SIL_POINTS; k++) s.points_found[k] += sf->found[k];
+            if (o.silhouette_out && (st = kire_silhouette_track_add(o.silhouette_out, t, sf, err))) goto done;
+        }
         if (r.present) {
             if (s.first_person < 0) s.first_person = s.frames;
             s.last_person = s.frames;
@@ -83,7 +102,7 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
         if (lm && (st = kire_landmarks_append(lm, t, &r, err))) goto done;
         if (json_open && (st = kire_landmarks_writer_frame(&json, t, &r, err))) goto done;
         if (o.on_frame) {
-            kire_track_frame tf_ = {s.frames, t, frame, &r, info};
+            kire_track_frame tf_ = {s.frames, t, frame, &r, info, sf};
             if ((st = o.on_frame(o.frame_user, &tf_, err))) goto done;
         }
         s.frames++;
@@ -112,6 +131,7 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
 done:
     if (json_open) kire_landmarks_writer_abort(&json);
     kire_pose_free(pose);
+    kire_sil_estimator_free(sil);
     kire_video_close(v);
     if (sum) *sum = s;
     return st;

@@ -402,11 +402,13 @@ KIRE_API void kire_silhouette_track_free(kire_silhouette_track *t);
 /* The recorded frame nearest to time t (seconds), or NULL when t is more
  * than half a frame from every recorded one (or nothing is recorded). */
 KIRE_API const kire_silhouette_frame *kire_silhouette_track_at(const kire_silhouette_track *t, double time);
-/* Draws f on img as the seed's figures show it: the contour, the centroid
- * and principal axis, the contour's maxima (small rings), the skin regions
- * (pink) and the five tracked points (filled when seen this frame: head
- * white, left orange, right blue). */
-KIRE_API void kire_draw_silhouette(kire_image *img, const kire_silhouette_frame *f);
+/* Draws f on img: the contour (yellow), the centroid and principal axis
+ * (green), the contour's maxima (red rings), the skin regions (pink) and
+ * the five tracked points (filled when seen this frame: head white, left
+ * orange, right blue). Lines are line_scale pixels per 480 of the image's
+ * height wide (1 for a full-size overlay; more for a thumbnail that will
+ * be shrunk). */
+KIRE_API void kire_draw_silhouette(kire_image *img, const kire_silhouette_frame *f, float line_scale);
 
 /* What the tracking stage hands a kire_frame_fn for every decoded frame in
  * range; every pointer is valid during the call only. */
@@ -530,6 +532,8 @@ typedef struct kire_fit_opts {
     int contacts;          /* 1 (default): plant feet in contact with the floor */
     int upright;           /* 1 (default): turn the body so that it stands upright on average over the clip
                               (corrects BlazePose's lean and a tilted camera) */
+    double max_gap;        /* seconds (default 0.5): a stretch without the person up to this long is bridged by
+                              the solve; a longer one holds the last pose seen before it (none is invented) */
 } kire_fit_opts;
 
 /* Fills o with the defaults above. */
@@ -560,6 +564,7 @@ typedef struct kire_fit_info {
     int swaps_repaired;            /* frames whose left/right labels were swapped back */
     int contact_frames;            /* heel-frames planted, summed over both feet */
     int gap_frames;                /* frames between the first and last with a person that had none */
+    int long_gaps, held_frames;    /* gaps longer than max_gap, and their frames, which hold the last pose */
     double floor_offset;           /* height of the floor found under the feet, before it was moved to Y = 0 */
     double lean_deg;               /* how far the body was turned to stand upright on average (degrees) */
 } kire_fit_info;
@@ -568,8 +573,8 @@ typedef struct kire_fit_info {
  * (release with kire_motion_free). Output frame k is at source time
  * start_time + k / fps, start_time being the first frame's (the video's
  * timeline) or, with trim, the first frame with a person; frames before the
- * first and after the last with a person hold the nearest pose; gaps are
- * bridged. opts and info may be NULL. KIRE_ERR_NO_PERSON when no frame has
+ * first and after the last with a person hold the nearest pose; gaps up to
+ * opts.max_gap are bridged, longer ones hold the pose before them. opts and info may be NULL. KIRE_ERR_NO_PERSON when no frame has
  * a person, KIRE_ERR_ARG for bad options or landmarks without width,
  * height and fps, KIRE_ERR_NOMEM. */
 KIRE_API kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts, kire_motion *out,
@@ -1192,6 +1197,9 @@ typedef struct kire_score {
     double penetration_mm, floating_mm; /* predicted lowest foot below / above the floor in true contacts */
     double bone_std_mm;        /* mean over bones of the std of their length */
     double hand_peak_ratio;    /* fastest wrist speed (pelvis-relative) of the prediction over the truth's */
+    int swapped_frames;        /* frames whose arms or legs lie on the truth's other side: the elbows and wrists
+                                  (knees and ankles) swapped are less than half as far off as unswapped, which are
+                                  over 10 cm off */
 } kire_score;
 
 /* Scores pred against truth, frame k against frame k. KIRE_ERR_ARG when

@@ -68,6 +68,8 @@ expect_fail "seeds missing points" 4 "$T/x.bvh" convert "$T/demo.mp4" -o "$T/x.b
 echo '{"head": [1, 2], "left_hand": [3, 4], "right_hand": [5, 6], "left_foot": [7, 8], "right_foot": [9000, 10]}' > "$T/far.json"
 expect_fail "seed outside the frame" 2 "$T/x.bvh" convert "$T/demo.mp4" -o "$T/x.bvh" --estimator silhouette --seed-points "$T/far.json"
 expect_fail "seeds file missing" 3 "$T/x.bvh" convert "$T/demo.mp4" -o "$T/x.bvh" --estimator silhouette --seed-points "$T/none.json"
+ffmpeg -v error -y -i "$T/demo.mp4" -frames:v 1 "$T/still.png" </dev/null
+expect_fail "background of a still image" 2 "$T/x.bvh" convert "$T/still.png" -o "$T/x.bvh" --estimator silhouette --silhouette background
 expect_fail "unknown estimator" 2 "$T/x.bvh" convert "$T/demo.mp4" -o "$T/x.bvh" --estimator openpose
 expect_fail "body height out of range" 2 "$T/x.bvh" convert "$T/demo.mp4" -o "$T/x.bvh" --estimator silhouette --body-height 7
 

@@ -180,6 +180,44 @@ static void test_fit_recovers_joints(void **state)
     kire_landmarks_free(&lm);
 }
 
+/* A gap longer than max_gap (the person gone for 1 s) is not bridged by an invented pose: it holds
+ * the last pose seen, frame for frame, and is reported; with a larger max_gap it is bridged. */
+static void test_fit_holds_long_gaps(void **state)
+{
+    (void)state;
+    kire_landmarks lm;
+    make_landmarks(&lm, 90);
+    for (int f = 30; f < 60; f++) lm.present[f] = 0;
+    kire_motion m;
+    kire_fit_info info;
+    kire_error err;
+    assert_int_equal(kire_fit_motion(&lm, NULL, &m, &info, &err), KIRE_OK);
+    assert_int_equal(info.gap_frames, 30);
+    assert_int_equal(info.long_gaps, 1);
+    assert_int_equal(info.held_frames, 30);
+    const int J = m.skel.n_joints;
+    for (int k = 30; k < 60; k++) {
+        for (int c = 0; c < J * 4; c++) assert_near(m.local_rot[(size_t)k * J * 4 + c], m.local_rot[(size_t)29 * J * 4 + c], 1e-6);
+        for (int c = 0; c < 3; c++) assert_near(m.local_pos[(size_t)k * J * 3 + c], m.local_pos[(size_t)29 * J * 3 + c], 1e-6);
+    }
+    /* The person is back at frame 60: the motion moves again. */
+    double moved = 0;
+    for (int c = 0; c < J * 4; c++) moved += fabs(m.local_rot[(size_t)75 * J * 4 + c] - m.local_rot[(size_t)29 * J * 4 + c]);
+    assert_true(moved > 1e-3);
+    kire_motion_free(&m);
+    kire_fit_opts o;
+    kire_fit_opts_default(&o);
+    o.max_gap = 2;
+    assert_int_equal(kire_fit_motion(&lm, &o, &m, &info, &err), KIRE_OK);
+    assert_int_equal(info.long_gaps, 0);
+    assert_int_equal(info.held_frames, 0);
+    moved = 0;
+    for (int c = 0; c < J * 4; c++) moved += fabs(m.local_rot[(size_t)45 * J * 4 + c] - m.local_rot[(size_t)29 * J * 4 + c]);
+    assert_true(moved > 1e-3); /* bridged: not a held pose */
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+}
+
 static void test_fit_gaps_and_no_person(void **state)
 {
     (void)state;
@@ -472,6 +510,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fit_recovers_joints),
         cmocka_unit_test(test_fit_gaps_and_no_person),
+        cmocka_unit_test(test_fit_holds_long_gaps),
         cmocka_unit_test(test_fit_repairs_swaps_and_flips),
         cmocka_unit_test(test_fit_removes_jitter),
         cmocka_unit_test(test_fit_stands_leaning_landmarks_upright),

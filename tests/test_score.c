@@ -2,7 +2,8 @@
  * test_score.c — the ground-truth metrics with known answers: identical
  * tracks score 0; an offset, a rotation and a scale leave the aligned
  * errors at 0 while MPJPE sees the rotation; alternating noise gives the
- * expected acceleration error; constant bones have zero spread.
+ * expected acceleration error; constant bones have zero spread; frames with
+ * the arms or legs swapped are counted.
  */
 #include "test_util.h"
 
@@ -57,6 +58,43 @@ static void test_identical_and_aligned(void **state)
     kire_track3d_free(&b);
 }
 
+/* Frames with the arms or the legs on the other side are counted, and only those. */
+static void test_swapped_frames(void **state)
+{
+    (void)state;
+    kire_track3d a, b;
+    make(&a, 40);
+    /* Left limbs (elbows 6, wrists 8, knees 12, ankles 14) 0.2 m to one side, right ones to the other. */
+    for (int f = 0; f < 40; f++)
+        for (int j = 6; j <= 15; j++) {
+            if (j == 10 || j == 11) continue; /* the hips */
+            a.pos[((size_t)f * KIRE_SCORE_J + j) * 3] = (float)(j % 2 ? 0.2 : -0.2);
+        }
+    make(&b, 40);
+    memcpy(b.pos, a.pos, (size_t)40 * KIRE_SCORE_J * 3 * sizeof(float));
+    kire_score s;
+    kire_error err;
+    assert_int_equal(kire_score_tracks(&b, &a, &s, &err), KIRE_OK);
+    assert_int_equal(s.swapped_frames, 0);
+    /* Arms swapped in frames 10-14, legs in frame 20, a small 3 cm wobble of every joint elsewhere. */
+    for (int f = 0; f < 40; f++)
+        for (int j = 6; j <= 15; j += 2) {
+            if (j == 10) continue;
+            int arms = j < 10, swap = arms ? (f >= 10 && f < 15) : f == 20;
+            float *l = &b.pos[((size_t)f * KIRE_SCORE_J + j) * 3], *r = l + 3;
+            if (swap)
+                for (int c = 0; c < 3; c++) {
+                    float t = l[c];
+                    l[c] = r[c], r[c] = t;
+                }
+            else l[0] += 0.03f, r[1] += 0.03f;
+        }
+    assert_int_equal(kire_score_tracks(&b, &a, &s, &err), KIRE_OK);
+    assert_int_equal(s.swapped_frames, 6);
+    kire_track3d_free(&a);
+    kire_track3d_free(&b);
+}
+
 static void test_jitter_and_bones(void **state)
 {
     (void)state;
@@ -88,6 +126,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_identical_and_aligned),
         cmocka_unit_test(test_jitter_and_bones),
+        cmocka_unit_test(test_swapped_frames),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -567,8 +567,9 @@ static int cmd_convert(int argc, char **argv)
                 sum.fit.last_frame, sum.out_frames, sum.fps, sum.fit.root_travel, sum.reproj_px, sum.seconds, o.output);
         if (o.conv.fit.solver == KIRE_FIT_CLIP)
             fprintf(stderr, "kire: whole-clip solve: %d frames with left/right repaired, %d heel-frames planted (both feet), "
-                            "%d missing frames bridged, body turned %.1f° upright%s\n",
-                    sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames, sum.fit.lean_deg,
+                            "%d missing frames bridged, %d held in %d gaps longer than %g s, body turned %.1f° upright%s\n",
+                    sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames - sum.fit.held_frames,
+                    sum.fit.held_frames, sum.fit.long_gaps, o.conv.fit.max_gap, sum.fit.lean_deg,
                     o.conv.fit.trim ? "" : ", poses held before and after the person");
         if (sum.penetration)
             fprintf(stderr, "kire: penetration: %d frames with a limb in the body or the floor (deepest %.1f cm) -> %d (%.1f cm), "
@@ -719,7 +720,9 @@ static kire_status emph_plot(const emph_job *j, kire_error *err)
     kire_error terr; /* thumbnails are a nicety: a clip that will not decode again just has none */
     if (nw && kire_video_frames_at(j->o->input, j->fit.start_time, j->in.frame_time, want, nw, imgs, &nt, &terr)) nt = 0;
     for (int i = 0; i < nt; i++) {
-        kire_draw_silhouette(&imgs[i], kire_silhouette_track_at(&j->sil, j->fit.start_time + want[i] * j->in.frame_time));
+        /* Thick enough to show on a thumbnail about 160 px wide. */
+        kire_draw_silhouette(&imgs[i], kire_silhouette_track_at(&j->sil, j->fit.start_time + want[i] * j->in.frame_time),
+                             (float)(imgs[i].width / 160.0 * 480.0 / (imgs[i].height > 0 ? imgs[i].height : 480)));
         thumbs[i] = (kire_plot_thumb){want[i], &imgs[i]};
     }
     char title[512];
@@ -794,7 +797,7 @@ static int cmd_score(int argc, char **argv)
                            "penetration_mm", "floating_mm", "bone_std_mm", "hand_peak_ratio"};
     const double vals[] = {s.mpjpe_mm, s.pa_mpjpe_mm, s.accel_err_mm, s.jitter_mm, s.jitter_true_mm, s.foot_slide_mm,
                            s.penetration_mm, s.floating_mm, s.bone_std_mm, s.hand_peak_ratio};
-    printf("{\"frames\": %d", s.frames);
+    printf("{\"frames\": %d, \"swapped_frames\": %d", s.frames, s.swapped_frames);
     for (size_t k = 0; k < sizeof vals / sizeof vals[0]; k++) {
         if (isfinite(vals[k])) printf(", \"%s\": %.3f", names[k], vals[k]);
         else printf(", \"%s\": null", names[k]);

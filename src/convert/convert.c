@@ -78,7 +78,7 @@ static kire_status write_overlay(const char *input, const char *path, int overwr
         if (!canvas.data && (st = kire_image_alloc(&canvas, f->width, f->height, err))) break;
         for (int r = 0; r < f->height; r++)
             memcpy(canvas.data + (size_t)r * canvas.stride, f->data + (size_t)r * f->stride, (size_t)f->width * 3);
-        if (sil) kire_draw_silhouette(&canvas, kire_silhouette_track_at(sil, t));
+        if (sil) kire_draw_silhouette(&canvas, kire_silhouette_track_at(sil, t), 1);
         int k = (int)lround((t - fit->start_time) / m->frame_time);
         if (k >= 0 && k < m->n_frames) kire_draw_skeleton(&canvas, m, wp, ep, k, fit);
         if ((st = kire_video_writer_frame(w, &canvas, err))) break;

@@ -91,6 +91,8 @@ static const entry table[] = {
     {{"no-contacts", NULL, G_FIT, "do not plant the feet"}, .kind = K_SWITCH, .off = OFF(fit.contacts), .lo = 0},
     {{"no-upright", NULL, G_FIT, "keep BlazePose's lean"}, .kind = K_SWITCH, .off = OFF(fit.upright), .lo = 0},
     {{"smooth", "LO:HI", G_FIT, "smoothing cutoffs (Hz) of a still and of a fast point"}, .kind = K_SPECIAL, .special = set_smooth},
+    {{"max-gap", "S", G_FIT, "bridge a stretch without the person up to S seconds; hold the pose through longer ones"},
+     .kind = K_DOUBLE, .off = OFF(fit.max_gap), .lo = 0, .hi = 1e6, .range_msg = "needs seconds, 0 or more"},
     {{"reproj-weight", "W", G_FIT, "0..1: how far points move onto the image landmarks"}, .kind = K_DOUBLE, .off = OFF(fit.reproj_weight), .lo = 0, .hi = 1,
      .range_msg = "needs 0..1"},
     {{"units", "cm|m", G_FIT, "BVH length unit"}, .kind = K_SPECIAL, .special = set_units},

@@ -36,6 +36,7 @@ void kire_fit_opts_default(kire_fit_opts *o)
     o->contacts = 1;
     o->upright = 1;
     o->accel_knee = 40;
+    o->max_gap = 0.5;
 }
 
 /* ---- landmarks in Kire's axes ---- */
@@ -249,6 +250,30 @@ typedef struct samples {
     v3 *root;  /* [n] */
 } samples;
 
+/* Gaps longer than max_gap seconds (samples of frames first.. without a person) hold the last pose
+ * before them: the solve would bridge them with a pose nobody saw. */
+static void hold_long_gaps(const kire_landmarks *lm, int first, samples *S, double max_gap, kire_fit_info *fi)
+{
+    const int J = KIRE_J_COUNT;
+    for (int i = 0; i < S->n;) {
+        if (lm->present[first + i]) {
+            i++;
+            continue;
+        }
+        int e = i;
+        while (e < S->n && !lm->present[first + e]) e++;
+        if (i > 0 && e < S->n && (e - i) / (lm->fps > 0 ? lm->fps : 30) > max_gap + 1e-9) {
+            for (int k = i; k < e; k++) {
+                memcpy(&S->W[(size_t)k * J], &S->W[(size_t)(i - 1) * J], J * sizeof *S->W);
+                S->root[k] = S->root[i - 1];
+            }
+            fi->long_gaps++;
+            fi->held_frames += e - i;
+        }
+        i = e;
+    }
+}
+
 /* Kire 0.1's fit: each present frame on its own from hip-centred world
  * landmarks; the root from the camera fit, Gaussian-smoothed; floor from
  * the ankles. */
@@ -441,6 +466,7 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
     fi.camera = (kire_camera){W_img, H_img, cam.focal, cam.cx, cam.cy, {0, 0, 0}, {{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}};
     if (o.solver == KIRE_FIT_CLIP) {
         if ((st = clip_samples(lm, first, last, &sk, &cam, &o, &S, &fi, err))) goto done;
+        hold_long_gaps(lm, first, &S, o.max_gap, &fi);
     } else {
         per_frame_samples(lm, fr, n, &sk, &cam, &o, &S, buf);
     }

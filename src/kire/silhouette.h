@@ -100,6 +100,10 @@ void kire_skin_learn(kire_skin_model *m, const kire_image *img, const unsigned c
  * not used). */
 int kire_skin_finish(kire_skin_model *m);
 
+/* The share of the silhouette's pixels in the disk that are skin; -1 when none is in the silhouette. */
+double kire_skin_fraction(const kire_skin_model *m, const kire_image *img, const unsigned char *mask, double cx, double cy,
+                          double radius);
+
 /* A skin region: its centre and area, pixels. */
 typedef struct kire_skin_region {
     float x, y;

@@ -147,6 +147,32 @@ static double peak_speed(const kire_track3d *t, const kire_track3d *other, int F
     return best;
 }
 
+static double dist_ff(const float *a, const float *b)
+{
+    return sqrt(pow(a[0] - b[0], 2) + pow(a[1] - b[1], 2) + pow(a[2] - b[2], 2));
+}
+
+/* Whether frame f's arms or legs (pelvis-aligned) match the truth's other side clearly better. */
+static int swapped(const kire_track3d *pr, const kire_track3d *gt, int f)
+{
+    static const int pairs[2][2][2] = {{{S_LEL, S_REL}, {S_LWR, S_RWR}}, {{S_LKNEE, S_RKNEE}, {S_LANK, S_RANK}}};
+    for (int limb = 0; limb < 2; limb++) {
+        double same = 0, other = 0;
+        for (int q = 0; q < 2; q++) {
+            int l = pairs[limb][q][0], r = pairs[limb][q][1];
+            float pl[3], pr_[3], gl[3], gr[3];
+            for (int c = 0; c < 3; c++) {
+                pl[c] = P(pr, f, l)[c] - P(pr, f, S_PELVIS)[c], pr_[c] = P(pr, f, r)[c] - P(pr, f, S_PELVIS)[c];
+                gl[c] = P(gt, f, l)[c] - P(gt, f, S_PELVIS)[c], gr[c] = P(gt, f, r)[c] - P(gt, f, S_PELVIS)[c];
+            }
+            same += dist_ff(pl, gl) + dist_ff(pr_, gr);
+            other += dist_ff(pl, gr) + dist_ff(pr_, gl);
+        }
+        if (same > 0.4 && other < 0.5 * same) return 1; /* 4 joints, over 10 cm each on average */
+    }
+    return 0;
+}
+
 static double hand_peak_ratio(const kire_track3d *pr, const kire_track3d *gt, int F)
 {
     double r = 0;
@@ -177,6 +203,7 @@ kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, ki
                 y[j][c] = P(gt, f, j)[c] - P(gt, f, S_PELVIS)[c];
             }
         procrustes((const double(*)[3])x, (const double(*)[3])y, KIRE_SCORE_J, xa);
+        if (pr != gt) o->swapped_frames += swapped(pr, gt, f);
         for (int j = 0; j < KIRE_SCORE_J; j++) {
             mp += sqrt(pow(x[j][0] - y[j][0], 2) + pow(x[j][1] - y[j][1], 2) + pow(x[j][2] - y[j][2], 2));
             pa += sqrt(pow(xa[j][0] - y[j][0], 2) + pow(xa[j][1] - y[j][1], 2) + pow(xa[j][2] - y[j][2], 2));

@@ -68,12 +68,12 @@ static void ring(kire_image *img, float x, float y, float r, float w, const uint
     }
 }
 
-void kire_draw_silhouette(kire_image *img, const kire_silhouette_frame *f)
+void kire_draw_silhouette(kire_image *img, const kire_silhouette_frame *f, float line_scale)
 {
     static const uint8_t contour_c[3] = {255, 230, 40}, axis_c[3] = {80, 255, 120}, max_c[3] = {255, 60, 60},
                          skin_c[3] = {255, 120, 200}, point_c[3][3] = {{255, 255, 255}, {255, 140, 0}, {0, 170, 255}};
     if (!f || f->n_contour < 2) return;
-    float s = (float)fmax(1, img->height / 480.0);
+    float s = (float)fmax(1, img->height / 480.0) * line_scale;
     for (int i = 0; i < f->n_contour; i++) {
         const int *a = f->contour[i], *b = f->contour[(i + 1) % f->n_contour];
         if (abs(a[0] - b[0]) + abs(a[1] - b[1]) <= 4) kire_draw_line(img, (float)a[0], (float)a[1], (float)b[0], (float)b[1], 1.5f * s, contour_c);

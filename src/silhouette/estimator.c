@@ -63,6 +63,10 @@ kire_status kire_sil_estimator_create(const char *path, const kire_track_opts *o
         if (seeds[k][0] < 0 || seeds[k][1] < 0 || seeds[k][0] >= info->width || seeds[k][1] >= info->height)
             return kire_error_set(err, KIRE_ERR_ARG, "%s: \"%s\" (%g, %g) is outside the %dx%d frame", o->seed_points,
                                   kire_silhouette_point_names[k], seeds[k][0], seeds[k][1], info->width, info->height);
+    if (o->silhouette == KIRE_SILHOUETTE_BACKGROUND && info->is_image)
+        return kire_error_set(err, KIRE_ERR_ARG,
+                              "--silhouette background learns the background from a video in which the person moves; "
+                              "for a still image use --silhouette mask");
     if (o->body_height < 0 || o->body_height > 3)
         return kire_error_set(err, KIRE_ERR_ARG, "the body height must be in metres, 0.5..3, not %g", o->body_height);
     kire_sil_estimator *e = calloc(1, sizeof *e);
@@ -155,6 +159,19 @@ static int candidates(kire_sil_estimator *e, const kire_image *img, const kire_s
     return n;
 }
 
+/* Which way the person faces, from how much of the face disk is skin (once the skin is known): a
+ * face seen from behind is hair. Hysteresis: below 15 % away, above 40 % toward the camera. */
+static void update_facing(kire_sil_estimator *e, const kire_image *img, const kire_sil_body *b)
+{
+    if (e->skin_state != 1 || !e->sf.found[KIRE_SIL_HEAD]) return;
+    double H = b->height_px, cx = e->sf.point[KIRE_SIL_HEAD][0] - 0.065 * H * b->ux,
+           cy = e->sf.point[KIRE_SIL_HEAD][1] - 0.065 * H * b->uy;
+    double f = kire_skin_fraction(&e->skin, img, e->mask, cx, cy, 0.035 * H);
+    if (f < 0) return;
+    if (f < 0.15) e->tracker.facing = -1;
+    else if (f > 0.4) e->tracker.facing = 1;
+}
+
 /* Learns the skin's colour from the face below the tracked head top, over the first frames. */
 static void learn_skin(kire_sil_estimator *e, const kire_image *img, const kire_sil_body *b)
 {
@@ -191,6 +208,7 @@ kire_status kire_sil_estimator_frame(kire_sil_estimator *e, const kire_image *im
     int n = candidates(e, img, &b, c, 32);
     kire_sil_tracker_step(&e->tracker, &b, c, n, e->sf.point, e->sf.found);
     learn_skin(e, img, &b);
+    update_facing(e, img, &b);
     kire_sil_lift(&b, e->tracker.facing, e->sf.point, e->sf.found, e->height_m, r);
     /* The body's size: from the head to the lowest point, shrinking slowly, growing at once. */
     if (e->sf.found[KIRE_SIL_HEAD]) {

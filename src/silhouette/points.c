@@ -90,6 +90,42 @@ static double cost_of(const kire_sil_body *b, double facing, int k, const double
     return cost;
 }
 
+/* Points lost for a while (LOST frames) may take a candidate the assignment left free wherever it is,
+ * when it fits the body's layout: a foot low, a hand sticking out from the shoulders (or skin). The
+ * main pass cannot, its gate being a few spreads around a prediction that has gone stale. */
+#define LOST 5
+static void recapture(const kire_sil_tracker *t, const kire_sil_body *b, const kire_sil_candidate *c, int n,
+                      const double *cost, int m, int *col)
+{
+    enum { P = KIRE_SIL_POINTS, MAXC = 32 };
+    int lost[P], nl = 0, freec[MAXC], nf = 0, taken[MAXC] = {0};
+    for (int k = 0; k < P; k++)
+        if (col[k] < n && cost[k * m + col[k]] < INFEASIBLE) taken[col[k]] = 1;
+        else if (t->started && t->misses[k] >= LOST) lost[nl++] = k;
+    for (int j = 0; j < n; j++)
+        if (!taken[j]) freec[nf++] = j;
+    if (!nl || !nf) return;
+    const double H = b->height_px, sx = b->hx + 0.29 * H * b->ux, sy = b->hy + 0.29 * H * b->uy; /* shoulders */
+    double rc[P * (MAXC + P)];
+    int mm = nf + nl, rcol[P];
+    for (int i = 0; i < nl; i++) {
+        int k = lost[i];
+        double rest[2];
+        rest_point(b, t->facing, k, rest);
+        for (int j = 0; j < nf; j++) {
+            const kire_sil_candidate *q = &c[freec[j]];
+            int hand = k == KIRE_SIL_LEFT_HAND || k == KIRE_SIL_RIGHT_HAND;
+            double up = ((q->x - b->hx) * b->ux + (q->y - b->hy) * b->uy) / H;
+            int fits = hand ? q->skin || hypot(q->x - sx, q->y - sy) >= 0.22 * H : k == KIRE_SIL_HEAD ? 1 : up < -0.3;
+            rc[i * mm + j] = fits ? cost_of(b, t->facing, k, rest, 0.4, q) : INFEASIBLE;
+        }
+        for (int j = nf; j < mm; j++) rc[i * mm + j] = MISS_COST;
+    }
+    kire_assign_min_cost(rc, nl, mm, rcol);
+    for (int i = 0; i < nl; i++)
+        if (rcol[i] < nf && rc[i * mm + rcol[i]] < MISS_COST) col[lost[i]] = freec[rcol[i]];
+}
+
 void kire_sil_tracker_step(kire_sil_tracker *t, const kire_sil_body *b, const kire_sil_candidate *c, int n,
                            float point[KIRE_SIL_POINTS][2], int found[KIRE_SIL_POINTS])
 {
@@ -123,9 +159,10 @@ void kire_sil_tracker_step(kire_sil_tracker *t, const kire_sil_body *b, const ki
         for (int j = n; j < m; j++) cost[k * m + j] = MISS_COST;
     }
     kire_assign_min_cost(cost, P, m, col);
+    recapture(t, b, c, n, cost, m, col);
     for (int k = 0; k < P; k++) {
         double prev[2] = {t->pos[k][0] + (b->hx - t->last_cx), t->pos[k][1] + (b->hy - t->last_cy)};
-        if (col[k] < n && cost[k * m + col[k]] < INFEASIBLE) {
+        if (col[k] < n && (cost[k * m + col[k]] < INFEASIBLE || t->misses[k] >= LOST)) {
             double nx = c[col[k]].x, ny = c[col[k]].y;
             if (t->started) {
                 t->vel[k][0] = 0.5 * t->vel[k][0] + 0.5 * (nx - prev[0]);

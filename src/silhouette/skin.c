@@ -69,6 +69,22 @@ static int is_skin(const kire_skin_model *m, const uint8_t *p)
     return m->icov[0] * u * u + 2 * m->icov[1] * u * v + m->icov[2] * v * v < 9.0; /* within 3 sigma */
 }
 
+double kire_skin_fraction(const kire_skin_model *m, const kire_image *img, const unsigned char *mask, double cx, double cy,
+                          double radius)
+{
+    const int W = img->width, H = img->height;
+    int x0 = (int)fmax(0, floor(cx - radius)), x1 = (int)fmin(W - 1, ceil(cx + radius));
+    int y0 = (int)fmax(0, floor(cy - radius)), y1 = (int)fmin(H - 1, ceil(cy + radius));
+    int n = 0, skin = 0;
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) {
+            if (!mask[(size_t)y * W + x] || (x - cx) * (x - cx) + (y - cy) * (y - cy) > radius * radius) continue;
+            n++;
+            skin += is_skin(m, img->data + (size_t)y * img->stride + 3 * x);
+        }
+    return n ? (double)skin / n : -1;
+}
+
 int kire_skin_regions(const kire_skin_model *m, const kire_image *img, const unsigned char *mask, double fx, double fy,
                       double face_r, int min_area, int *work, kire_skin_region *out, int max)
 {

@@ -216,6 +216,13 @@ static void test_lift(void **state)
     assert_true(r.world[KIRE_LM_NOSE][2] < r.world[KIRE_LM_LEFT_EAR][2]);
 }
 
+static int cancel_at_10(void *user, const kire_progress *p)
+{
+    (void)user;
+    assert_string_equal(p->stage, "background");
+    return p->frame >= 10;
+}
+
 /* A block that crosses a textured background: the clip's median is the background, and the
  * subtraction finds the block. */
 static void test_background(void **state)
@@ -243,7 +250,10 @@ static void test_background(void **state)
     }
     assert_int_equal(kire_video_writer_close(w, &err), KIRE_OK);
     kire_image bg;
-    assert_int_equal(kire_background_estimate(path, 0, 0, &bg, &err), KIRE_OK);
+    /* Cancelled from its progress: nothing kept. */
+    assert_int_equal(kire_background_estimate(path, 0, 0, cancel_at_10, NULL, &bg, &err), KIRE_ERR_INTERRUPTED);
+    assert_null(bg.data);
+    assert_int_equal(kire_background_estimate(path, 0, 0, NULL, NULL, &bg, &err), KIRE_OK);
     unsigned char *mask = malloc(320 * 240), *tmp = malloc(320 * 240);
     /* Frame 30 again: the block at x 130..169. */
     kire_video *v;

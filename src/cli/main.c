@@ -58,11 +58,16 @@ static void install_signals(void)
 typedef struct progress_state {
     int show;
     double last_draw;
+    const char *stage;  /* the stage last drawn: a new one starts its own clock */
 } progress_state;
 
 static int progress_cb(void *user, const kire_progress *p)
 {
     progress_state *ps = user;
+    if (!ps->stage || strcmp(ps->stage, p->stage)) {
+        if (ps->show && ps->stage) fputc('\n', stderr);
+        ps->stage = p->stage, ps->last_draw = -1;
+    }
     if (!ps->show || (p->elapsed - ps->last_draw < 0.1 && p->frame != p->total)) return 0;
     ps->last_draw = p->elapsed;
     double fps = p->elapsed > 0 ? p->frame / p->elapsed : 0;
@@ -73,7 +78,8 @@ static int progress_cb(void *user, const kire_progress *p)
     bar[30] = '\0';
     if (p->total > 0) {
         double left = fps > 0 ? (p->total - p->frame) / fps : 0;
-        fprintf(stderr, "\r[%s] %lld/%lld frames  %.1f fps  %.0f s left ", bar, (long long)p->frame,
+        fprintf(stderr, "\r%s%s[%s] %lld/%lld frames  %.1f fps  %.0f s left ", strcmp(p->stage, "tracking") ? p->stage : "",
+                strcmp(p->stage, "tracking") ? " " : "", bar, (long long)p->frame,
                 (long long)p->total, fps, left > 0 ? left : 0);
     } else {
         fprintf(stderr, "\r%lld frames  %.1f fps ", (long long)p->frame, fps);
@@ -506,7 +512,7 @@ static int cmd_landmarks(int argc, char **argv)
     const char *outs[1] = {o.output};
     if ((rc = outputs_collide(o.input, outs, 1)) >= 0 || (rc = want_ext("-o", o.output, ".json")) >= 0) return rc;
     if (kire_output_check(o.output, o.force, &err)) return fail(&err);
-    progress_state ps = {!o.quiet && isatty(2), -1};
+    progress_state ps = {!o.quiet && isatty(2), -1, NULL};
     kire_track_opts track = o.conv.track;
     track.progress = progress_cb;
     track.progress_user = &ps;
@@ -531,7 +537,7 @@ static int cmd_convert(int argc, char **argv)
     if (rc >= 0 || (rc = need_io(&o, 1)) >= 0) return rc;
     kire_error err;
     kire_error_clear(&err);
-    progress_state ps = {!o.quiet && isatty(2), -1};
+    progress_state ps = {!o.quiet && isatty(2), -1, NULL};
     o.conv.track.progress = progress_cb;
     o.conv.track.progress_user = &ps;
     o.conv.overwrite = o.force;
@@ -686,7 +692,7 @@ static kire_status emph_motion(emph_job *j, kire_error *err)
     const cli_opts *o = j->o;
     kire_status st;
     if (j->from_video) {
-        progress_state ps = {!o->quiet && isatty(2), -1};
+        progress_state ps = {!o->quiet && isatty(2), -1, NULL};
         kire_track_opts track = o->conv.track;
         track.progress = progress_cb;
         track.progress_user = &ps;

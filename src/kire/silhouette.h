@@ -168,9 +168,11 @@ void kire_sil_lift(const kire_sil_body *b, double facing, const float point[KIRE
 
 /* ---- background (background.c) ---- */
 
-/* The per-pixel median of up to 25 frames spread over [start, end) of video (RGB, width x height),
- * into bg (allocated). KIRE_ERR_IO/FORMAT from the video, KIRE_ERR_NOMEM. */
-kire_status kire_background_estimate(const char *video, double start, double end, kire_image *bg, kire_error *err);
+/* The per-pixel median of about 25 frames spread over [start, end) of video (RGB, width x height),
+ * into bg (allocated); progress (may be NULL) sees stage "background" and may cancel
+ * (KIRE_ERR_INTERRUPTED). KIRE_ERR_IO/FORMAT from the video, KIRE_ERR_NOMEM. */
+kire_status kire_background_estimate(const char *video, double start, double end, kire_progress_fn progress, void *user,
+                                     kire_image *bg, kire_error *err);
 
 /* mask[i] = 1 where img differs from bg by more than threshold (the largest channel difference,
  * 0..255), then a 3x3 majority filter. */

@@ -4,6 +4,7 @@
  * over it; a still camera and a person who moves about), and the pixels
  * that differ from it.
  */
+#include "kire/clock.h"
 #include "kire/error.h"
 #include "kire/image.h"
 #include "kire/silhouette.h"
@@ -16,7 +17,8 @@
 
 static int cmp_u8(const void *a, const void *b) { return *(const uint8_t *)a - *(const uint8_t *)b; }
 
-kire_status kire_background_estimate(const char *video, double start, double end, kire_image *bg, kire_error *err)
+kire_status kire_background_estimate(const char *video, double start, double end, kire_progress_fn progress, void *user,
+                                     kire_image *bg, kire_error *err)
 {
     memset(bg, 0, sizeof *bg);
     kire_video *v;
@@ -32,6 +34,7 @@ kire_status kire_background_estimate(const char *video, double start, double end
     int64_t every = info->fps > 0 && span > 0 ? (int64_t)(span * info->fps / SAMPLES) : 1, seen = 0;
     if (every < 1) every = 1;
     if (start > 0 && (st = kire_video_seek(v, start, err))) goto done;
+    double t0 = kire_clock_seconds();
     /* Keep every 'every'-th frame; when 2*SAMPLES are kept, drop every other and double the step. */
     for (;;) {
         const kire_image *f;
@@ -39,6 +42,14 @@ kire_status kire_background_estimate(const char *video, double start, double end
         int got;
         if ((st = kire_video_next(v, &f, &t, &got, err))) goto done;
         if (!got || (end > 0 && t >= end)) break;
+        if (progress) {
+            kire_progress p = {"background", seen + 1, span > 0 && info->fps > 0 ? (int64_t)(span * info->fps) : 0,
+                               kire_clock_seconds() - t0, t};
+            if (progress(user, &p)) {
+                st = kire_error_set(err, KIRE_ERR_INTERRUPTED, "interrupted while learning the background; nothing was written");
+                goto done;
+            }
+        }
         if (seen++ % every) continue;
         if (n == 2 * SAMPLES) {
             for (int i = 1; i < SAMPLES; i++) memcpy(keep + i * plane, keep + 2 * i * plane, plane);

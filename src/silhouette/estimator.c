@@ -78,7 +78,7 @@ kire_status kire_sil_estimator_create(const char *path, const kire_track_opts *o
     e->size_decay = exp(log(0.8) / (3.0 * (info->fps > 0 ? info->fps : 30)));
     kire_sil_tracker_init(&e->tracker, o->seed_points ? (const double(*)[2])seeds : NULL);
     if (e->source == KIRE_SILHOUETTE_BACKGROUND &&
-        (st = kire_background_estimate(path, o->start, o->end, &e->background, err))) {
+        (st = kire_background_estimate(path, o->start, o->end, o->progress, o->progress_user, &e->background, err))) {
         kire_sil_estimator_free(e);
         return st;
     }

@@ -66,7 +66,10 @@ static void test_ellipse(void **state)
         }
     kire_sil_features f;
     kire_error err;
-    assert_int_equal(kire_silhouette_features(m, W, H, NULL, NULL, &f, &err), KIRE_OK);
+    kire_sil_opts o;
+    kire_sil_opts_default(&o);
+    o.head_weight = 0; /* the distance from the centroid alone */
+    assert_int_equal(kire_silhouette_features(m, W, H, &o, NULL, &f, &err), KIRE_OK);
     assert_true(fabs(f.cx - cx) < 0.3 && fabs(f.cy - cy) < 0.3);
     assert_true(fabs(f.axis_angle - th) < 0.5 * M_PI / 180);
     /* A uniform ellipse's standard deviation along a semi-axis is half of it. */
@@ -74,6 +77,14 @@ static void test_ellipse(void **state)
     /* Two maxima of the distance: the ends of the long axis. */
     assert_int_equal(f.n_extrema, 2);
     double d;
+    assert_true(nearest(&f, cx + a * cos(th), cy + a * sin(th), &d) >= 0 && d < 3);
+    assert_true(nearest(&f, cx - a * cos(th), cy - a * sin(th), &d) >= 0 && d < 3);
+    kire_sil_features_free(&f);
+    /* With the head-top term (the default), the head top (here the end of the short axis nearest the
+     * image's up) is a maximum of its own, beside the long axis' ends. */
+    assert_int_equal(kire_silhouette_features(m, W, H, NULL, NULL, &f, &err), KIRE_OK);
+    assert_int_equal(f.n_extrema, 3);
+    assert_true(nearest(&f, cx + b * sin(th), cy - b * cos(th), &d) == f.head && d < 3);
     assert_true(nearest(&f, cx + a * cos(th), cy + a * sin(th), &d) >= 0 && d < 3);
     assert_true(nearest(&f, cx - a * cos(th), cy - a * sin(th), &d) >= 0 && d < 3);
     kire_sil_features_free(&f);

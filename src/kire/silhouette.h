@@ -27,6 +27,9 @@ typedef struct kire_sil_opts {
                                   neighbouring minima (default 0.08) */
     double min_separation;     /* maxima at least this fraction of the contour apart (default 0.03) */
     int keep_largest;          /* 1 (default): only the largest 8-connected region is the person */
+    double head_weight;        /* the curve is the distance from the centroid plus this times the distance from
+                                  the head top, the contour point farthest up (the seed's two distances; default
+                                  0.5; the head top is then kept as a maximum of its own) */
 } kire_sil_opts;
 
 void kire_sil_opts_default(kire_sil_opts *o);

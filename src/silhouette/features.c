@@ -18,6 +18,7 @@ void kire_sil_opts_default(kire_sil_opts *o)
     o->prominence = 0.08;
     o->min_separation = 0.03;
     o->keep_largest = 1;
+    o->head_weight = 0.5;
 }
 
 void kire_silhouette_from_mask(const float *prob, size_t n, float threshold, unsigned char *mask)
@@ -150,14 +151,18 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* The distance-from-centroid curve along the contour, smoothed, and its prominent maxima. */
-static kire_status extrema(const kire_sil_opts *o, kire_sil_features *f, kire_error *err)
+/* The curve along the contour (distance from the centroid, plus head_weight times the distance from
+ * the head top at contour index top), smoothed, and its prominent maxima. */
+static kire_status extrema(const kire_sil_opts *o, kire_sil_features *f, int top, kire_error *err)
 {
     const int n = f->n_contour;
     double *raw = malloc((size_t)n * 3 * sizeof *raw);
     if (!raw) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory for the contour curve");
     double *d = raw + n, *sorted = raw + 2 * (size_t)n;
-    for (int i = 0; i < n; i++) raw[i] = hypot(f->contour[i][0] - f->cx, f->contour[i][1] - f->cy);
+    const double hx = f->contour[top][0], hy = f->contour[top][1];
+    for (int i = 0; i < n; i++)
+        raw[i] = hypot(f->contour[i][0] - f->cx, f->contour[i][1] - f->cy) +
+                 o->head_weight * hypot(f->contour[i][0] - hx, f->contour[i][1] - hy);
     int w = (int)fmax(0, floor(o->smooth_px / 2)); /* a moving average, circular */
     double sum = 0;
     for (int k = -w; k <= w; k++) sum += raw[((k % n) + n) % n];
@@ -205,6 +210,26 @@ static kire_status extrema(const kire_sil_opts *o, kire_sil_features *f, kire_er
     return KIRE_OK;
 }
 
+/* With the head-top term the head top is the curve's minimum, not a maximum: it is kept as one of
+ * its own, in place of any maximum beside it (the sides of the head), ranked by its distance from
+ * the centroid. */
+static void add_head_top(const kire_sil_opts *o, kire_sil_features *f, int top)
+{
+    const int n = f->n_contour, sep = (int)ceil(o->min_separation * n);
+    int kept = 0;
+    for (int e = 0; e < f->n_extrema; e++) {
+        int gap = abs(f->extrema[e].contour_index - top);
+        if ((gap < n - gap ? gap : n - gap) >= sep) f->extrema[kept++] = f->extrema[e];
+    }
+    f->n_extrema = kept;
+    float d = (float)hypot(f->contour[top][0] - f->cx, f->contour[top][1] - f->cy);
+    kire_sil_extremum x = {(float)f->contour[top][0], (float)f->contour[top][1], d, d, top};
+    if (f->n_extrema == KIRE_SIL_MAX_EXTREMA) f->n_extrema--;
+    int b = f->n_extrema++;
+    for (; b > 0 && f->extrema[b - 1].prominence < x.prominence; b--) f->extrema[b] = f->extrema[b - 1];
+    f->extrema[b] = x;
+}
+
 kire_status kire_silhouette_features(const unsigned char *mask, int width, int height, const kire_sil_opts *opts,
                                      int *work, kire_sil_features *out, kire_error *err)
 {
@@ -236,13 +261,19 @@ kire_status kire_silhouette_features(const unsigned char *mask, int width, int h
     moments(label, width, height, lab, out);
     size_t start = 0;
     while (label[start] != lab) start++;
-    if ((st = trace(label, width, height, lab, (int)start, out, err)) || (st = extrema(&o, out, err))) goto done;
-    /* The head: the maximum farthest "up" — of the principal axis and its normal, both ways,
-     * the direction nearest the image's up (a T-pose's axis may lie across the arms). */
+    if ((st = trace(label, width, height, lab, (int)start, out, err))) goto done;
+    /* Up: of the principal axis and its normal, both ways, the direction nearest the image's up (a
+     * T-pose's axis may lie across the arms). The head top: the contour point farthest up. */
     double ux = 0, uy = 0, ca = cos(out->axis_angle), sa = sin(out->axis_angle);
     const double cand[4][2] = {{ca, sa}, {-ca, -sa}, {-sa, ca}, {sa, -ca}};
     for (int k = 0; k < 4; k++)
         if (k == 0 || cand[k][1] < uy) ux = cand[k][0], uy = cand[k][1];
+    int top = 0;
+    for (int i = 1; i < out->n_contour; i++)
+        if (out->contour[i][0] * ux + out->contour[i][1] * uy > out->contour[top][0] * ux + out->contour[top][1] * uy) top = i;
+    if ((st = extrema(&o, out, top, err))) goto done;
+    if (o.head_weight > 0) add_head_top(&o, out, top);
+    /* The head: the maximum farthest up. */
     double best = -1e30;
     for (int e = 0; e < out->n_extrema; e++) {
         double along = (out->extrema[e].x - out->cx) * ux + (out->extrema[e].y - out->cy) * uy;

@@ -67,13 +67,14 @@ kire_status kire_sil_estimator_create(const char *path, const kire_track_opts *o
         return kire_error_set(err, KIRE_ERR_ARG,
                               "--silhouette background learns the background from a video in which the person moves; "
                               "for a still image use --silhouette mask");
-    if (o->body_height < 0 || o->body_height > 3)
-        return kire_error_set(err, KIRE_ERR_ARG, "the body height must be in metres, 0.5..3, not %g", o->body_height);
+    if (o->body_height < 0 || (o->body_height > 0 && o->body_height < 0.5) || o->body_height > 3)
+        return kire_error_set(err, KIRE_ERR_ARG, "the body height must be in metres, 0.5..3 (or 0 for 1.70), not %g",
+                              o->body_height);
     kire_sil_estimator *e = calloc(1, sizeof *e);
     if (!e) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     kire_sil_opts_default(&e->features);
     e->source = o->silhouette;
-    e->height_m = o->body_height > 0 ? (o->body_height < 0.5 ? 0.5 : o->body_height) : 1.70;
+    e->height_m = o->body_height > 0 ? o->body_height : 1.70;
     /* The size may shrink by a fifth in 3 s (crouching, stepping back); it grows at once. */
     e->size_decay = exp(log(0.8) / (3.0 * (info->fps > 0 ? info->fps : 30)));
     kire_sil_tracker_init(&e->tracker, o->seed_points ? (const double(*)[2])seeds : NULL);

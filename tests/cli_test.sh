@@ -124,5 +124,13 @@ if [[ -f "$clip" ]]; then
   sleep 1.5; kill -INT $pid; wait $pid; check "SIGINT" 130 $?
   no_output "$T/int.json" || { echo "FAIL: SIGINT left output"; failn=$((failn+1)); }
 fi
+# The person gone for 1 s in the middle (grey frames): the gap is held and the summary says so,
+# and the BVH keeps the video's timeline (2 s of clip, 3 s in all: 90 frames).
+ffmpeg -v error -y -i "$T/demo.mp4" -filter_complex \
+  "[0:v]trim=0:1,setpts=PTS-STARTPTS[a];color=c=gray:s=640x480:d=1:r=30[g];[0:v]trim=1:2,setpts=PTS-STARTPTS[b];[a][g][b]concat=n=3:v=1[v]" \
+  -map "[v]" -pix_fmt yuv420p "$T/gap.mp4" </dev/null
+msg=$("$KIRE" convert "$T/gap.mp4" -o "$T/gap.bvh" 2>&1); check "convert with a long gap" 0 $?
+grep -q "30 held in 1 gap longer than 0.5 s" <<< "$msg" || { echo "FAIL: long gap not reported: $msg"; failn=$((failn+1)); }
+grep -q "^Frames: 90" "$T/gap.bvh" || { echo "FAIL: gap.bvh frames: $(grep Frames: "$T/gap.bvh")"; failn=$((failn+1)); }
 echo "$pass passed, $failn failed"
 [[ $failn -eq 0 ]]

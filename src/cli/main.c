@@ -571,11 +571,14 @@ static int cmd_convert(int argc, char **argv)
                         "hips travelled %.2f m, reprojection %.1f px, %.1f s -> %s\n",
                 (long long)sum.track.frames, (long long)sum.track.frames_with_person, sum.fit.first_frame,
                 sum.fit.last_frame, sum.out_frames, sum.fps, sum.fit.root_travel, sum.reproj_px, sum.seconds, o.output);
+        char held[96] = ""; /* only when a gap was too long to bridge */
+        if (sum.fit.long_gaps)
+            snprintf(held, sizeof held, ", %d held in %d gap%s longer than %g s", sum.fit.held_frames, sum.fit.long_gaps,
+                     sum.fit.long_gaps > 1 ? "s" : "", o.conv.fit.max_gap);
         if (o.conv.fit.solver == KIRE_FIT_CLIP)
             fprintf(stderr, "kire: whole-clip solve: %d frames with left/right repaired, %d heel-frames planted (both feet), "
-                            "%d missing frames bridged, %d held in %d gaps longer than %g s, body turned %.1f° upright%s\n",
-                    sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames - sum.fit.held_frames,
-                    sum.fit.held_frames, sum.fit.long_gaps, o.conv.fit.max_gap, sum.fit.lean_deg,
+                            "%d missing frames bridged%s, body turned %.1f° upright%s\n",
+                    sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames - sum.fit.held_frames, held, sum.fit.lean_deg,
                     o.conv.fit.trim ? "" : ", poses held before and after the person");
         if (sum.penetration)
             fprintf(stderr, "kire: penetration: %d frames with a limb in the body or the floor (deepest %.1f cm) -> %d (%.1f cm), "

@@ -1,6 +1,6 @@
 /*
- * fit_internal.h — what the fit's files share: small double-precision
- * vector and 3x3 helpers, BlazePose landmark indices, Kire's parents, and
+ * fit_internal.h — what the fit's files share: 3x3 helpers (the vector
+ * ones are kire/vec3.h's), BlazePose landmark indices, Kire's parents, and
  * the per-frame pose solver that turns 33 target points (Kire's world axes:
  * X right, Y up, Z toward the camera; metres) into world joint rotations.
  */
@@ -9,24 +9,10 @@
 
 #include "kire/landmarks.h"
 #include "kire/motion.h"
+#include "kire/vec3.h"
 
 #include <math.h>
 
-typedef struct { double x, y, z; } v3;
-static inline v3 V(double x, double y, double z) { v3 r = {x, y, z}; return r; }
-static inline v3 add(v3 a, v3 b) { return V(a.x + b.x, a.y + b.y, a.z + b.z); }
-static inline v3 sub(v3 a, v3 b) { return V(a.x - b.x, a.y - b.y, a.z - b.z); }
-static inline v3 mul(v3 a, double s) { return V(a.x * s, a.y * s, a.z * s); }
-static inline double dot(v3 a, v3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-static inline v3 cross(v3 a, v3 b) { return V(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x); }
-static inline double len(v3 a) { return sqrt(dot(a, a)); }
-static inline v3 unit(v3 a)
-{
-    double l = len(a);
-    return l > 1e-12 ? mul(a, 1.0 / l) : V(0, 0, 0);
-}
-static inline v3 mid(v3 a, v3 b) { return mul(add(a, b), 0.5); }
-static inline v3 lerp3(v3 a, v3 b, double w) { return add(a, mul(sub(b, a), w)); }
 
 typedef struct { double m[3][3]; } m3;
 static inline v3 mv(const m3 *R, v3 v)

@@ -42,27 +42,6 @@ static v3 bend_normal(v3 a, v3 b, v3 fallback)
     return len(r) > 1e-9 ? unit(r) : unit(fallback);
 }
 
-/* Two-bone IK: from root A with bone lengths l1, l2 toward end target E, the
- * middle joint on the side of hint M. Returns the middle joint; *end gets
- * the reached end (E itself unless out of reach). */
-static v3 two_bone(v3 A, v3 E, v3 M, double l1, double l2, v3 bend_fallback, v3 *end)
-{
-    v3 d = sub(E, A);
-    double dl = len(d);
-    double lo = fabs(l1 - l2) + 1e-4, hi = (l1 + l2) * 0.9999;
-    v3 u = dl > 1e-9 ? mul(d, 1.0 / dl) : unit(sub(M, A));
-    if (dl < lo) dl = lo;
-    if (dl > hi) dl = hi;
-    *end = add(A, mul(u, dl));
-    v3 h = sub(M, A);
-    v3 perp = sub(h, mul(u, dot(h, u)));
-    if (len(perp) < 1e-3 * (l1 + l2)) perp = cross(bend_fallback, u); /* hint on the line: keep last plane */
-    perp = unit(perp);
-    double a = (l1 * l1 - l2 * l2 + dl * dl) / (2 * dl);
-    double hh = sqrt(fmax(0, l1 * l1 - a * a));
-    return add(A, add(mul(u, a), mul(perp, hh)));
-}
-
 void kire_fit_store_frame(kire_motion *m, int k, const m3 *W, v3 root)
 {
     const int J = KIRE_J_COUNT;
@@ -119,7 +98,7 @@ static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
         v3 n0 = V(0, -sx, 0); /* elbow hinge axis at rest */
         v3 fb = st->have_prev ? st->prev_ref[arm] : mv(&W[sh], n0);
         v3 el = t_el, wr = t_wr;
-        if (st->ik) el = two_bone(P[arm], t_wr, t_el, fabs(OFF(fore).x), fabs(OFF(hand).x), fb, &wr);
+        if (st->ik) el = kire_v3_two_bone(P[arm], t_wr, t_el, fabs(OFF(fore).x), fabs(OFF(hand).x), fb, &wr);
         v3 n = bend_normal(sub(el, P[arm]), sub(wr, el), fb);
         st->prev_ref[arm] = n;
         W[arm] = kire_fit_align(V(sx, 0, 0), n0, sub(el, P[arm]), n);
@@ -147,7 +126,7 @@ static void solve_legs(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
             v3 h = sub(t_kn, P[up]);
             double bk = dot(h, fwd);
             if (bk < 0) t_kn = sub(t_kn, mul(fwd, 2 * bk));
-            kn = two_bone(P[up], t_an, t_kn, fabs(OFF(leg).y), fabs(OFF(foot).y), fb, &an);
+            kn = kire_v3_two_bone(P[up], t_an, t_kn, fabs(OFF(leg).y), fabs(OFF(foot).y), fb, &an);
         }
         v3 n = bend_normal(sub(kn, P[up]), sub(an, kn), fb);
         if (st->ik && dot(n, lateral) < 0) n = mul(n, -1);

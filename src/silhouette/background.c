@@ -17,6 +17,22 @@
 
 static int cmp_u8(const void *a, const void *b) { return *(const uint8_t *)a - *(const uint8_t *)b; }
 
+/* bg = the per-pixel, per-channel median of n packed RGB frames of bg's size (n <= 2 * SAMPLES). */
+static void median_image(const uint8_t *frames, int n, kire_image *bg)
+{
+    const int W = bg->width, H = bg->height;
+    const size_t plane = (size_t)W * H * 3;
+    uint8_t vals[2 * SAMPLES];
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++)
+            for (int c = 0; c < 3; c++) {
+                size_t o = ((size_t)y * W + x) * 3 + c;
+                for (int i = 0; i < n; i++) vals[i] = frames[i * plane + o];
+                qsort(vals, (size_t)n, 1, cmp_u8);
+                bg->data[(size_t)y * bg->stride + 3 * x + c] = vals[n / 2];
+            }
+}
+
 kire_status kire_background_estimate(const char *video, double start, double end, kire_progress_fn progress, void *user,
                                      kire_image *bg, kire_error *err)
 {
@@ -73,15 +89,7 @@ kire_status kire_background_estimate(const char *video, double start, double end
         goto done;
     }
     if ((st = kire_image_alloc(bg, W, H, err))) goto done;
-    uint8_t vals[2 * SAMPLES];
-    for (int y = 0; y < H; y++)
-        for (int x = 0; x < W; x++)
-            for (int c = 0; c < 3; c++) {
-                size_t o = ((size_t)y * W + x) * 3 + c;
-                for (int i = 0; i < n; i++) vals[i] = keep[i * plane + o];
-                qsort(vals, (size_t)n, 1, cmp_u8);
-                bg->data[(size_t)y * bg->stride + 3 * x + c] = vals[n / 2];
-            }
+    median_image(keep, n, bg);
 done:
     free(keep);
     kire_video_close(v);

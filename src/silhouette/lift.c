@@ -12,37 +12,12 @@
  * hips' depth except the bends and the face.
  */
 #include "kire/silhouette.h"
+#include "kire/vec3.h"
 
-#include <math.h>
 #include <string.h>
 
-typedef struct { double x, y, z; } v3;
-
-static v3 add(v3 a, v3 b) { return (v3){a.x + b.x, a.y + b.y, a.z + b.z}; }
-static v3 sub(v3 a, v3 b) { return (v3){a.x - b.x, a.y - b.y, a.z - b.z}; }
-static v3 mul(v3 a, double s) { return (v3){a.x * s, a.y * s, a.z * s}; }
-static double dot(v3 a, v3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-static double len(v3 a) { return sqrt(dot(a, a)); }
-static v3 unit(v3 a, v3 fallback)
-{
-    double n = len(a);
-    return n > 1e-9 ? mul(a, 1 / n) : fallback;
-}
-
-/* Two bones from a (lengths l1, l2) toward target t; the bend goes toward bend (unit, across the
- * reach). t is pulled in to within reach. Returns the joint between; *end the reached end. */
-static v3 two_bone(v3 a, v3 t, double l1, double l2, v3 bend, v3 *end)
-{
-    v3 d = sub(t, a);
-    double n = len(d), reach = (l1 + l2) * 0.999;
-    v3 dir = unit(d, (v3){0, 1, 0});
-    if (n > reach) n = reach;
-    if (n < fabs(l1 - l2) + 1e-3) n = fabs(l1 - l2) + 1e-3;
-    *end = add(a, mul(dir, n));
-    double along = (l1 * l1 - l2 * l2 + n * n) / (2 * n), across = sqrt(fmax(0, l1 * l1 - along * along));
-    v3 b = unit(sub(bend, mul(dir, dot(bend, dir))), (v3){0, 0, -1});
-    return add(add(a, mul(dir, along)), mul(b, across));
-}
+/* a's direction, or fallback when a has none. */
+static v3 unit_or(v3 a, v3 fallback) { return len(a) > 1e-9 ? unit(a) : fallback; }
 
 static void put(kire_pose_result *r, const kire_sil_body *b, double s, int k, v3 p, double vis)
 {
@@ -52,6 +27,24 @@ static void put(kire_pose_result *r, const kire_sil_body *b, double s, int k, v3
     r->image[k][2] = (float)(p.z * s);
     r->image[k][3] = (float)vis;
     r->image[k][4] = 0.99f;
+}
+
+/* The face around the ears' midpoint (metres, body scale k): nose and mouth in front, eyes above. */
+static void lift_face(kire_pose_result *r, const kire_sil_body *b, double s, double k, v3 ears, v3 t, v3 left, v3 front,
+                      double vf)
+{
+    v3 eye = add(ears, add(mul(t, 0.03 * k), mul(front, 0.08 * k)));
+    put(r, b, s, KIRE_LM_NOSE, add(ears, add(mul(t, -0.01 * k), mul(front, 0.10 * k))), vf);
+    static const double eye_x[3] = {0.02, 0.035, 0.05};
+    for (int e = 0; e < 3; e++) {
+        put(r, b, s, KIRE_LM_LEFT_EYE_INNER + e, add(eye, mul(left, eye_x[e] * k)), vf);
+        put(r, b, s, KIRE_LM_RIGHT_EYE_INNER + e, add(eye, mul(left, -eye_x[e] * k)), vf);
+    }
+    put(r, b, s, KIRE_LM_LEFT_EAR, add(ears, mul(left, 0.075 * k)), vf);
+    put(r, b, s, KIRE_LM_RIGHT_EAR, add(ears, mul(left, -0.075 * k)), vf);
+    v3 mouth = add(ears, add(mul(t, -0.04 * k), mul(front, 0.085 * k)));
+    put(r, b, s, KIRE_LM_MOUTH_LEFT, add(mouth, mul(left, 0.025 * k)), vf);
+    put(r, b, s, KIRE_LM_MOUTH_RIGHT, add(mouth, mul(left, -0.025 * k)), vf);
 }
 
 void kire_sil_lift(const kire_sil_body *b, double facing, const float point[KIRE_SIL_POINTS][2],
@@ -70,36 +63,27 @@ void kire_sil_lift(const kire_sil_body *b, double facing, const float point[KIRE
     r->score = 1;
 
     /* Torso and face: up the line from the hips to the head. */
-    v3 t = unit(P[KIRE_SIL_HEAD], up);
+    v3 t = unit_or(P[KIRE_SIL_HEAD], up);
     if (dot(t, up) < 0.5) t = up;
     v3 sc = mul(t, d.torso * k), ears = add(sc, mul(t, d.neck_head * k));
     v3 sh[2] = {add(sc, mul(left, d.shoulder_half * k)), sub(sc, mul(left, d.shoulder_half * k))};
     v3 hip[2] = {mul(left, d.hip_half * k), mul(left, -d.hip_half * k)};
-    double vt = 0.9, vf = vis[KIRE_SIL_HEAD];
+    const double vt = 0.9;
     put(r, b, s, KIRE_LM_LEFT_SHOULDER, sh[0], vt);
     put(r, b, s, KIRE_LM_RIGHT_SHOULDER, sh[1], vt);
     put(r, b, s, KIRE_LM_LEFT_HIP, hip[0], vt);
     put(r, b, s, KIRE_LM_RIGHT_HIP, hip[1], vt);
-    v3 eye = add(ears, add(mul(t, 0.03 * k), mul(front, 0.08 * k)));
-    put(r, b, s, KIRE_LM_NOSE, add(ears, add(mul(t, -0.01 * k), mul(front, 0.10 * k))), vf);
-    static const double eye_x[3] = {0.02, 0.035, 0.05};
-    for (int e = 0; e < 3; e++) {
-        put(r, b, s, KIRE_LM_LEFT_EYE_INNER + e, add(eye, mul(left, eye_x[e] * k)), vf);
-        put(r, b, s, KIRE_LM_RIGHT_EYE_INNER + e, add(eye, mul(left, -eye_x[e] * k)), vf);
-    }
-    put(r, b, s, KIRE_LM_LEFT_EAR, add(ears, mul(left, 0.075 * k)), vf);
-    put(r, b, s, KIRE_LM_RIGHT_EAR, add(ears, mul(left, -0.075 * k)), vf);
-    v3 mouth = add(ears, add(mul(t, -0.04 * k), mul(front, 0.085 * k)));
-    put(r, b, s, KIRE_LM_MOUTH_LEFT, add(mouth, mul(left, 0.025 * k)), vf);
-    put(r, b, s, KIRE_LM_MOUTH_RIGHT, add(mouth, mul(left, -0.025 * k)), vf);
+    lift_face(r, b, s, k, ears, t, left, front, vis[KIRE_SIL_HEAD]);
 
     for (int side = 0; side < 2; side++) {
         v3 out = side ? mul(left, -1) : left;
         /* Arm: the tracked point is the hand's tip; the wrist a hand's length back toward the shoulder. */
         int hk = side ? KIRE_SIL_RIGHT_HAND : KIRE_SIL_LEFT_HAND;
-        v3 hd = unit(sub(P[hk], sh[side]), mul(t, -1)), w, wrist_target = sub(P[hk], mul(hd, d.hand * k));
-        v3 elbow = two_bone(sh[side], wrist_target, d.upper_arm * k, d.forearm * k, add(mul(t, -1), mul(out, 0.5)), &w);
-        hd = unit(sub(P[hk], w), unit(sub(w, elbow), hd)); /* the hand points at the tip seen */
+        v3 hd = unit_or(sub(P[hk], sh[side]), mul(t, -1)), w, wrist_target = sub(P[hk], mul(hd, d.hand * k));
+        /* The elbow bends down and out: the hint a step that way from the shoulder. */
+        v3 elbow = kire_v3_two_bone(sh[side], wrist_target, add(sh[side], add(mul(t, -1), mul(out, 0.5))), d.upper_arm * k,
+                                    d.forearm * k, front, &w);
+        hd = unit_or(sub(P[hk], w), unit_or(sub(w, elbow), hd)); /* the hand points at the tip seen */
         double va = vis[hk], ve = 0.7 * va;
         put(r, b, s, side ? KIRE_LM_RIGHT_ELBOW : KIRE_LM_LEFT_ELBOW, elbow, ve);
         put(r, b, s, side ? KIRE_LM_RIGHT_WRIST : KIRE_LM_LEFT_WRIST, w, va);
@@ -109,7 +93,7 @@ void kire_sil_lift(const kire_sil_body *b, double facing, const float point[KIRE
         /* Leg: the tracked point is the bottom of the foot; the ankle an ankle height above it. */
         int fk = side ? KIRE_SIL_RIGHT_FOOT : KIRE_SIL_LEFT_FOOT;
         v3 a, ankle_target = add(P[fk], mul(up, d.ankle_height * k));
-        v3 knee = two_bone(hip[side], ankle_target, d.thigh * k, d.shin * k, front, &a);
+        v3 knee = kire_v3_two_bone(hip[side], ankle_target, add(hip[side], front), d.thigh * k, d.shin * k, mul(left, -1), &a);
         double vl = vis[fk];
         put(r, b, s, side ? KIRE_LM_RIGHT_KNEE : KIRE_LM_LEFT_KNEE, knee, 0.7 * vl);
         put(r, b, s, side ? KIRE_LM_RIGHT_ANKLE : KIRE_LM_LEFT_ANKLE, a, vl);

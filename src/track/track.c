@@ -17,6 +17,49 @@ void kire_track_opts_default(kire_track_opts *o)
 }
 
 
+/* The pose model and/or the silhouette estimator: BlazePose alone, BlazePose with segmentation under
+ * the silhouette from its mask, or the silhouette from the background with no model at all. */
+static kire_status open_estimators(const char *path, kire_track_opts *o, const kire_video_info *info, kire_pose **pose,
+                                   kire_sil_estimator **sil, kire_track_summary *s, kire_error *err)
+{
+    const int silhouette = o->estimator == KIRE_ESTIMATOR_SILHOUETTE;
+    kire_status st;
+    if (silhouette && (st = kire_sil_estimator_create(path, o, info, sil, err))) return st;
+    if (silhouette && o->silhouette == KIRE_SILHOUETTE_BACKGROUND) {
+        s->backend = "none";
+        return KIRE_OK;
+    }
+    if (silhouette) o->pose.enable_segmentation = 1;
+    if ((st = kire_pose_create(&o->pose, pose, err))) return st;
+    const char *note;
+    s->backend = kire_pose_backend(*pose, &note);
+    snprintf(s->backend_note, sizeof s->backend_note, "%s", note);
+    return KIRE_OK;
+}
+
+/* One frame's pose (filter time tf) into r: BlazePose's, or the silhouette estimator's (its
+ * features in *sf, NULL when nobody is found or for BlazePose), counted in s. */
+static kire_status estimate_frame(kire_pose *pose, kire_sil_estimator *sil, const kire_track_opts *o, const kire_image *frame,
+                                  double t, double tf, kire_pose_result *r, const kire_silhouette_frame **sf,
+                                  kire_track_summary *s, kire_error *err)
+{
+    kire_status st;
+    memset(r, 0, sizeof *r);
+    *sf = NULL;
+    if (pose) {
+        if ((st = kire_pose_process(pose, frame, tf, r, err))) return st;
+        double dms, lms;
+        kire_pose_last_timing(pose, &dms, &lms);
+        s->infer_ms += dms + lms;
+    }
+    if (!sil) return KIRE_OK;
+    const float *mask = r->present ? r->mask : NULL;
+    if ((st = kire_sil_estimator_frame(sil, frame, mask, r, sf, err))) return st;
+    r->mask = mask;
+    for (int k = 0; *sf && k < KIRE_SIL_POINTS; k++) s->points_found[k] += (*sf)->found[k];
+    return o->silhouette_out ? kire_silhouette_track_add(o->silhouette_out, t, *sf, err) : KIRE_OK;
+}
+
 kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire_landmarks *lm,
                              kire_track_summary *sum, kire_error *err)
 {
@@ -38,15 +81,7 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
     const kire_video_info *info = kire_video_get_info(v);
     if (info->is_image) o.pose.static_image_mode = 1;
     const int silhouette = o.estimator == KIRE_ESTIMATOR_SILHOUETTE;
-    if (silhouette && (st = kire_sil_estimator_create(path, &o, info, &sil, err))) goto done;
-    /* The silhouette from the background needs no model; from the mask, BlazePose's with segmentation. */
-    if (silhouette && o.silhouette == KIRE_SILHOUETTE_MASK) o.pose.enable_segmentation = 1;
-    if (!silhouette || o.silhouette == KIRE_SILHOUETTE_MASK) {
-        if ((st = kire_pose_create(&o.pose, &pose, err))) goto done;
-        const char *note;
-        s.backend = kire_pose_backend(pose, &note);
-        snprintf(s.backend_note, sizeof s.backend_note, "%s", note);
-    } else s.backend = "none";
+    if ((st = open_estimators(path, &o, info, &pose, &sil, &s, err))) goto done;
     if (o.landmarks_out) {
         kire_landmarks_meta meta = {o.source_name ? o.source_name : path, info->width, info->height, info->fps,
                                     silhouette ? "silhouette" : kire_pose_model_name(o.pose.model)};
@@ -79,21 +114,8 @@ kire_status kire_track_video(const char *path, const kire_track_opts *opts, kire
         if (o.end > 0 && t >= o.end) break;
         double tf = o.fixed_timestep > 0 ? (double)(s.frames + 1) * o.fixed_timestep : t;
         kire_pose_result r;
-        memset(&r, 0, sizeof r);
-        if (pose) {
-            if ((st = kire_pose_process(pose, frame, tf, &r, err))) goto done;
-            double dms, lms;
-            kire_pose_last_timing(pose, &dms, &lms);
-            s.infer_ms += dms + lms;
-        }
-        const kire_silhouette_frame *sf = NULL;
-        if (sil) {
-            const float *mask = r.present ? r.mask : NULL;
-            if ((st = kire_sil_estimator_frame(sil, frame, mask, &r, &sf, err))) goto done;
-            r.mask = mask;
-            for (int k = 0; sf && k < KIRE_SIL_POINTS; k++) s.points_found[k] += sf->found[k];
-            if (o.silhouette_out && (st = kire_silhouette_track_add(o.silhouette_out, t, sf, err))) goto done;
-        }
+        const kire_silhouette_frame *sf;
+        if ((st = estimate_frame(pose, sil, &o, frame, t, tf, &r, &sf, &s, err))) goto done;
         if (r.present) {
             if (s.first_person < 0) s.first_person = s.frames;
             s.last_person = s.frames;

@@ -558,7 +558,9 @@ typedef struct kire_fit_info {
     int first_frame, last_frame;   /* source frames with a person: first and last */
     int frames_with_person;
     double start_time;             /* source time (s) of output frame 0 */
-    kire_camera camera;            /* the source camera in the motion's world: level, looking along -Z, Y up */
+    kire_camera camera;            /* the source camera in the motion's world (Y up), looking along -Z: level for
+                                      the per-frame fit; the whole-clip solve turns it by its upright turn, less
+                                      what the floor under the footprints gave back */
     double root_travel;            /* path length of the hips over the floor (m) */
     double height;                 /* standing height estimate (m) */
     int swaps_repaired;            /* frames whose left/right labels were swapped back */
@@ -566,7 +568,9 @@ typedef struct kire_fit_info {
     int gap_frames;                /* frames between the first and last with a person that had none */
     int long_gaps, held_frames;    /* gaps longer than max_gap, and their frames, which hold the last pose */
     double floor_offset;           /* height of the floor found under the feet, before it was moved to Y = 0 */
-    double lean_deg;               /* how far the body was turned to stand upright on average (degrees) */
+    double lean_deg;               /* how far the clip was turned to stand upright on average (degrees) */
+    double floor_level_deg;        /* of that turn, how much the floor under the feet gave back as the body's
+                                      own lean rather than the camera's tilt (degrees; 0: no travel in depth) */
 } kire_fit_info;
 
 /* Fits Kire's skeleton to the landmarks, at a uniform frame rate, into out

@@ -18,6 +18,8 @@
 static double g_walk = 0.5;   /* m/s to the right */
 static double g_jump[2] = {0, 0}; /* seconds: both feet off the floor (hips 0.3 m up) */
 static double g_slide = 0;    /* m: the left foot slides back and forth by this much (2 Hz) */
+static double g_depth = 0;    /* m/s toward the camera (from 5 m away when non-zero) */
+static double g_tilt = 0;     /* radians: the camera pitched down */
 
 static void make_landmarks(kire_landmarks *lm, int n)
 {
@@ -76,13 +78,17 @@ static void make_landmarks(kire_landmarks *lm, int n)
         SETP(10, -0.03, 0.62, 0.08);
 #undef SETP
         double up = t >= g_jump[0] && t < g_jump[1] ? 0.3 * sin(M_PI * (t - g_jump[0]) / (g_jump[1] - g_jump[0])) : 0;
-        double hip_cam[3] = {-0.5 + g_walk * t, 0.1 - up, 3.0}; /* camera coords: x right, y down, z forward */
+        /* level camera coords: x right, y down, z forward */
+        double hip_cam[3] = {-0.5 + g_walk * t, 0.1 - up, g_depth > 0 ? 5.0 - g_depth * t : 3.0};
+        double cs = cos(g_tilt), sn = sin(g_tilt);
         for (int k = 0; k < KIRE_POSE_N; k++) {
-            /* BlazePose world: x right, y down, z away from the camera */
+            /* BlazePose world: x right, y down, z away from the camera, in the (tilted) camera's axes */
+            double by = -P[k][1], bz = -P[k][2];
             r.world[k][0] = (float)P[k][0];
-            r.world[k][1] = (float)-P[k][1];
-            r.world[k][2] = (float)-P[k][2];
-            double X = hip_cam[0] + r.world[k][0], Y = hip_cam[1] + r.world[k][1], Z = hip_cam[2] + r.world[k][2];
+            r.world[k][1] = (float)(cs * by - sn * bz);
+            r.world[k][2] = (float)(sn * by + cs * bz);
+            double X = hip_cam[0] + P[k][0], Yl = hip_cam[1] + by, Zl = hip_cam[2] + bz;
+            double Y = cs * Yl - sn * Zl, Z = sn * Yl + cs * Zl;
             r.image[k][0] = (float)(f * X / Z + cx);
             r.image[k][1] = (float)(f * Y / Z + cy);
             r.image[k][3] = 0.99f;
@@ -372,6 +378,46 @@ static void test_fit_stands_leaning_landmarks_upright(void **state)
     kire_landmarks_free(&lm), kire_landmarks_free(&lean);
 }
 
+/* The camera's pitch (degrees, up positive) from the fit's world -> camera rotation. */
+static double camera_pitch(const kire_fit_info *fi) { return asin(fi->camera.R[2][1]) * 180 / M_PI; }
+
+/* A walk toward the camera, seen from a camera pitched 10 degrees down: the
+ * upright turn is the camera's tilt, and the floor agrees. The same walk
+ * from a level camera with BlazePose's lean (10 degrees back): the floor
+ * under the footprints gives the lean back, the camera stays level. */
+static void test_fit_camera_tilt_from_floor(void **state)
+{
+    (void)state;
+    kire_landmarks tilted, leaning;
+    g_walk = 0, g_depth = 0.8, g_tilt = 10 * M_PI / 180;
+    make_landmarks(&tilted, 90);
+    g_tilt = 0;
+    make_landmarks(&leaning, 90);
+    g_walk = 0.5, g_depth = 0;
+    double a = 10 * M_PI / 180;
+    for (size_t i = 0; i < (size_t)90 * KIRE_POSE_N; i++) {
+        float *w = &leaning.world[i * 3], y = w[1], z = w[2];
+        w[1] = (float)(cos(a) * y - sin(a) * z);
+        w[2] = (float)(sin(a) * y + cos(a) * z);
+    }
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&tilted, NULL, &m0, &i0), *w1 = fit_joints(&leaning, NULL, &m1, &i1);
+    print_message("tilted camera: turned %.1f deg, camera pitch %.1f deg; leaning landmarks: turned %.1f deg, pitch %.1f deg\n",
+                  i0.lean_deg, camera_pitch(&i0), i1.lean_deg, camera_pitch(&i1));
+    assert_true(fabs(camera_pitch(&i0) + 10) < 3);
+    assert_true(fabs(i1.lean_deg - 10) < 3 && fabs(camera_pitch(&i1)) < 3);
+    /* Either way the hips keep their height over the floor as they come nearer (m). */
+    for (int c = 0; c < 2; c++) {
+        const float *w = c ? w1 : w0;
+        double y0 = w[1], y1 = w[((size_t)60 * KIRE_J_COUNT) * 3 + 1]; /* both knees straight */
+        assert_true(fabs(y1 - y0) < 0.05);
+    }
+    free(w0), free(w1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&tilted), kire_landmarks_free(&leaning);
+}
+
 /* Mean |third difference| of all joints relative to the hips (m/frame^3). */
 static double jitter(const float *w, int n)
 {
@@ -514,6 +560,7 @@ int main(void)
         cmocka_unit_test(test_fit_repairs_swaps_and_flips),
         cmocka_unit_test(test_fit_removes_jitter),
         cmocka_unit_test(test_fit_stands_leaning_landmarks_upright),
+        cmocka_unit_test(test_fit_camera_tilt_from_floor),
         cmocka_unit_test(test_fit_plants_feet_and_keeps_jumps),
         cmocka_unit_test(test_convert_shared_clips),
     };

@@ -46,6 +46,12 @@ static v3 lmw(const kire_landmarks *lm, int f, int k)
     const float *w = &lm->world[((size_t)f * KIRE_POSE_N + k) * 3];
     return V(w[0], -w[1], -w[2]);
 }
+/* BlazePose world as it comes: camera axes (x right, y down, z away from the camera). */
+static v3 lm_cam(const kire_landmarks *lm, int f, int k)
+{
+    const float *w = &lm->world[((size_t)f * KIRE_POSE_N + k) * 3];
+    return V(w[0], w[1], w[2]);
+}
 static double vis(const kire_landmarks *lm, int f, int k) { return lm->image[((size_t)f * KIRE_POSE_N + k) * 5 + 3]; }
 
 typedef kire_body bones;
@@ -174,14 +180,16 @@ static void build_skeleton(const bones *b, kire_skeleton *s)
     }
 }
 
-/* Camera-frame hip position (x right, y down, z forward; m) from image vs world landmarks. */
-int kire_fit_solve_root(const kire_landmarks *lm, int f, double focal, double cx, double cy, double T[3])
+/* Camera-frame hip position (x right, y down, z forward; m) from one frame's
+ * image landmarks (33 x 5: px, px, z, visibility, presence) against its
+ * hip-relative points W (camera axes, m). */
+int kire_fit_solve_root(const float *image, const v3 *W, double focal, double cx, double cy, double T[3])
 {
     double A[3][3] = {{0}}, b[3] = {0};
     int used = 0;
     for (int k = 0; k < KIRE_POSE_N; k++) {
-        const float *im = &lm->image[((size_t)f * KIRE_POSE_N + k) * 5];
-        const float *w = &lm->world[((size_t)f * KIRE_POSE_N + k) * 3];
+        const float *im = &image[k * 5];
+        const double w[3] = {W[k].x, W[k].y, W[k].z};
         double wt = im[3];
         if (wt < 0.5) continue;
         double du = im[0] - cx, dv = im[1] - cy;
@@ -282,14 +290,14 @@ static void per_frame_samples(const kire_landmarks *lm, const int *fr, int n, co
 {
     kire_frame_solver fs;
     memset(&fs, 0, sizeof fs);
-    v3 T[KIRE_POSE_N], P[KIRE_J_COUNT];
+    v3 T[KIRE_POSE_N], Wc[KIRE_POSE_N], P[KIRE_J_COUNT];
     double *rx = buf + n, *ry = buf + 2 * n, *rz = buf + 3 * n, *tmp = buf + 4 * n;
     double last[3] = {0, 0, 3};
     for (int i = 0; i < n; i++) {
-        for (int k = 0; k < KIRE_POSE_N; k++) T[k] = lmw(lm, fr[i], k);
+        for (int k = 0; k < KIRE_POSE_N; k++) T[k] = lmw(lm, fr[i], k), Wc[k] = lm_cam(lm, fr[i], k);
         kire_fit_solve_frame(T, sk, &fs, &S->W[(size_t)i * KIRE_J_COUNT], P);
         double R[3];
-        if (kire_fit_solve_root(lm, fr[i], cam->focal, cam->cx, cam->cy, R)) memcpy(last, R, sizeof last);
+        if (kire_fit_solve_root(&lm->image[(size_t)fr[i] * KIRE_POSE_N * 5], Wc, cam->focal, cam->cx, cam->cy, R)) memcpy(last, R, sizeof last);
         S->t[i] = lm->time[fr[i]];
         rx[i] = last[0], ry[i] = last[1], rz[i] = last[2];
     }

@@ -69,7 +69,7 @@ typedef struct kire_fit_camera {
 
 /* Camera-frame hip position (x right, y down, z forward; m) of frame f from
  * its image against its world landmarks; 0 when too few are visible. */
-int kire_fit_solve_root(const kire_landmarks *lm, int f, double focal, double cx, double cy, double T[3]);
+int kire_fit_solve_root(const float *image, const v3 *W, double focal, double cx, double cy, double T[3]);
 
 /* The whole-clip solve (solve.c): target points T[(f - first) * 33 + k] for
  * source frames first..last in world axes with the floor at Y = 0; fills

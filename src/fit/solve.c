@@ -9,13 +9,19 @@
  *     image landmarks against the metric world landmarks, plus the world
  *     landmarks;
  *  2. left/right repair: a limb (or the whole body) whose labels swapped
- *     since the previous frame is swapped back;
+ *     since the previous frame is swapped back; the world's up as the camera
+ *     sees it, from the body's mean ankles-to-shoulders direction; each
+ *     frame's root from a pinhole fit;
  *  3. the root's depth smoothed hard (it is the noisiest), then each point
  *     pulled toward its image ray (robust: a landmark far from its 3D
  *     estimate pulls less) so the skeleton lies on the video;
- *  4. the root trajectory and the hip-relative points smoothed over the
- *     whole clip by a banded solve (smooth.c) whose cutoff rises with the
- *     point's speed: holds lose their tremble, a punch keeps its peak;
+ *  4. the clip turned upright about the camera's centre (the picture kept;
+ *     the camera's rotation in kire_fit_info.camera); the root trajectory and
+ *     the hip-relative points smoothed over the whole clip by a banded solve
+ *     (smooth.c) whose cutoff rises with the point's speed: holds lose their
+ *     tremble, a punch keeps its peak; where the person travels in depth,
+ *     the floor under the footprints levels the hips' path and gives the
+ *     camera's true pitch (the part of the turn that was BlazePose's lean);
  *  5. the floor from the feet's lowest points; heel and toe contacts with
  *     hysteresis; planted feet locked where they stand and on the floor,
  *     the correction eased in and out; no foot below the floor.
@@ -135,37 +141,66 @@ static int repair_swaps(clip *c, double *buf)
     return repaired;
 }
 
-/* Stage 2b (camera axes, hip-relative points). BlazePose's world landmarks
- * lean: seen from a camera above the hips, the legs come out pitched back
- * by about the difference in viewing angle (15-25 degrees at 3 m), and a
- * camera tilted down or rolled tilts the whole body. Over a clip a person
- * stands upright on average, so the mean direction from the ankles to the
- * shoulders is turned onto the vertical (at most 30 degrees); returns the
- * correction in degrees. */
-static double stand_upright(clip *c)
+/* Stage 2b (camera axes). A camera tilted down or rolled tilts the whole
+ * body in its axes, and BlazePose's legs lean back a little besides. Over
+ * a clip a person stands upright on average, so the mean direction from the
+ * ankles to the shoulders is taken for the world's up as the camera sees it
+ * (at most 30 degrees off the camera's): the clip is turned about the
+ * camera's centre to put it vertical, which keeps the picture the skeleton
+ * makes; the floor's slope (level_floor) then tells the body's own lean
+ * from the camera's tilt. Returns that up (unit, camera axes). */
+static v3 upright_axis(const clip *c)
 {
-    v3 u = V(0, 0, 0);
+    v3 u = V(0, 0, 0), up = V(0, -1, 0); /* camera axes: y down */
     for (int i = 0; i < c->n; i++) {
         if (!c->present[i]) continue;
         const v3 *P = &c->P[i * N33];
         double w = fmin(fmin(c->vis[i * N33 + KIRE_LM_LEFT_ANKLE], c->vis[i * N33 + KIRE_LM_RIGHT_ANKLE]), fmin(c->vis[i * N33 + KIRE_LM_LEFT_SHOULDER], c->vis[i * N33 + KIRE_LM_RIGHT_SHOULDER]));
         u = add(u, mul(unit(sub(mid(P[KIRE_LM_LEFT_SHOULDER], P[KIRE_LM_RIGHT_SHOULDER]), mid(P[KIRE_LM_LEFT_ANKLE], P[KIRE_LM_RIGHT_ANKLE]))), w));
     }
-    v3 up = V(0, -1, 0); /* camera axes: y down */
+    if (len(u) == 0) return up;
     u = unit(u);
-    double ang = acos(fmax(-1, fmin(1, dot(u, up))));
-    if (len(u) == 0 || ang < 1e-4) return 0;
-    if (ang > 30 * M_PI / 180) ang = 30 * M_PI / 180;
-    v3 axis = unit(cross(u, up));
-    double cs = cos(ang), sn = sin(ang);
-    for (int i = 0; i < c->n; i++) { /* Rodrigues' rotation of every hip-relative point */
-        if (!c->present[i]) continue;
-        for (int k = 0; k < N33; k++) {
-            v3 p = c->P[i * N33 + k];
-            c->P[i * N33 + k] = add(add(mul(p, cs), mul(cross(axis, p), sn)), mul(axis, dot(axis, p) * (1 - cs)));
-        }
+    double ang = acos(fmax(-1, fmin(1, dot(u, up)))), cap = 30 * M_PI / 180;
+    if (ang > cap) { /* at most the cap: u moved onto the cap's cone around up */
+        v3 side = unit(sub(u, mul(up, dot(u, up))));
+        u = add(mul(up, cos(cap)), mul(side, sin(cap)));
     }
-    return ang * 180 / M_PI;
+    return u;
+}
+
+/* The rotation matrix taking unit vector u onto unit vector v. */
+static m3 turn_matrix(v3 u, v3 v)
+{
+    v3 ax = cross(u, v);
+    double sn = len(ax), cs = dot(u, v);
+    m3 Q = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+    if (sn < 1e-9) return Q;
+    ax = mul(ax, 1 / sn);
+    const double K[3][3] = {{0, -ax.z, ax.y}, {ax.z, 0, -ax.x}, {-ax.y, ax.x, 0}}, a[3] = {ax.x, ax.y, ax.z};
+    for (int r = 0; r < 3; r++)
+        for (int q = 0; q < 3; q++) Q.m[r][q] = cs * (r == q) + sn * K[r][q] + (1 - cs) * a[r] * a[q];
+    return Q;
+}
+
+/* Stage 2c: each frame's root (camera axes) from its image landmarks
+ * against its hip-relative points; w[i] = 1 where solved, else the last
+ * solved root is held (w 0). */
+static void solve_roots(const clip *c, v3 *root, double *w)
+{
+    double last[3] = {0, 0, 3};
+    float im[N33 * 5];
+    for (int i = 0; i < c->n; i++) {
+        double R[3];
+        w[i] = 0;
+        if (c->present[i]) {
+            for (int k = 0; k < N33; k++) {
+                im[k * 5] = c->px[i * N33 + k][0], im[k * 5 + 1] = c->px[i * N33 + k][1];
+                im[k * 5 + 2] = 0, im[k * 5 + 3] = c->vis[i * N33 + k], im[k * 5 + 4] = 1;
+            }
+            if (kire_fit_solve_root(im, &c->P[i * N33], c->focal, c->cx, c->cy, R)) memcpy(last, R, sizeof last), w[i] = 1;
+        }
+        root[i] = V(last[0], last[1], last[2]);
+    }
 }
 
 /* Stage 3b: each point toward the closest point of its image ray (camera axes). */
@@ -270,6 +305,12 @@ static double low_percentile(const clip *c, int a, int b, double *buf)
     if (!m) return 0;
     qsort(buf, (size_t)m, sizeof *buf, cmpd);
     return buf[(m * 15) / 100];
+}
+
+/* The floor's height (Y) under the heels. */
+static double floor_height(const clip *c, double *buf)
+{
+    return low_percentile(c, KIRE_LM_LEFT_HEEL, KIRE_LM_RIGHT_HEEL, buf) - KIRE_HEEL_ABOVE_SOLE;
 }
 
 /* The floor (Y) under the heels. BlazePose puts the toe tips of a flat,
@@ -435,6 +476,94 @@ static void root_from_contacts(clip *c, const v3 *back, const double *weight, v3
     shift_frames(c, r);
 }
 
+/* Weighted least-squares line Y = b Z + c through points q[0..m) (the
+ * floor's height along the depth). */
+static int fit_depth_slope(const v3 *q, const double *w, int m, double bc[2])
+{
+    double sw = 0, sz = 0, sy = 0, szz = 0, szy = 0;
+    for (int j = 0; j < m; j++)
+        sw += w[j], sz += w[j] * q[j].z, sy += w[j] * q[j].y, szz += w[j] * q[j].z * q[j].z, szy += w[j] * q[j].z * q[j].y;
+    double det = sw * szz - sz * sz;
+    if (sw <= 0 || det < 1e-9 * sw * sw) return 0;
+    bc[0] = (sw * szy - sz * sy) / det;
+    bc[1] = (sy - bc[0] * sz) / sw;
+    return 1;
+}
+
+/* Where the feet stood (world): in each half second, the lowest heel of
+ * either foot, which is on the floor unless the person is in the air (the
+ * plane's robust weights take those); returns the count. */
+static int footprints(const clip *c, v3 *q, double *w, int max)
+{
+    int m = 0, win = (int)lround(0.5 * c->fps);
+    if (win < 2) win = 2;
+    for (int i0 = 0; i0 < c->n && m < max; i0 += win) {
+        int best = -1;
+        for (int i = i0; i < i0 + win && i < c->n; i++) {
+            if (!c->present[i]) continue;
+            for (int side = 0; side < 2; side++) {
+                int k = i * N33 + (side ? KIRE_LM_RIGHT_HEEL : KIRE_LM_LEFT_HEEL);
+                if (best < 0 || c->P[k].y < c->P[best].y) best = k;
+            }
+        }
+        if (best >= 0) q[m] = c->P[best], w[m++] = 1;
+    }
+    return m;
+}
+
+/* The camera's pitch (radians, up positive) once the world is turned by th
+ * about X: its forward axis in the world, row 2 of R H^T, against the level. */
+static double camera_pitch(const m3 *R, double th)
+{
+    m3 H = turn_matrix(V(0, cos(th), -sin(th)), V(0, 1, 0));
+    double fy = R->m[2][0] * H.m[1][0] + R->m[2][1] * H.m[1][1] + R->m[2][2] * H.m[1][2];
+    return asin(fmax(-1, fmin(1, fy)));
+}
+
+/* Stage 4b (world axes). The floor under the footprints: where the person
+ * travels (footprints spread over a metre or more), the plane through them
+ * (robust: a footprint off it by more than 5 cm counts less) shows how far
+ * the upright turn took the body's own lean for the camera's tilt. The hips'
+ * path is turned about the camera onto the level (each frame's pose kept
+ * upright, at most 20 degrees) and the camera with it: R = R H^T. Returns
+ * the floor's slope that was levelled (degrees). */
+static double level_floor(clip *c, m3 *R)
+{
+    enum { MAX_PRINTS = 4096 };
+    v3 q[MAX_PRINTS];
+    double w[MAX_PRINTS], w0[MAX_PRINTS], bc[2] = {0, 0}, lo = 1e9, hi = -1e9;
+    int m = footprints(c, q, w0, MAX_PRINTS);
+    for (int j = 0; j < m; j++) lo = fmin(lo, q[j].z), hi = fmax(hi, q[j].z), w[j] = w0[j];
+    if (m < 4 || hi - lo < 1.0) return 0;
+    for (int pass = 0; pass < 3; pass++) {
+        if (!fit_depth_slope(q, w, m, bc)) return 0;
+        for (int j = 0; j < m; j++) {
+            double e = (q[j].y - bc[0] * q[j].z - bc[1]) / 0.05;
+            w[j] = w0[j] / (1 + e * e);
+        }
+    }
+    /* The floor can only give back the part of the upright turn that was the body's lean: the camera's
+     * pitch is moved toward level, overshooting by at most 3 degrees. */
+    double th = atan(bc[0]), p0 = camera_pitch(R, 0), p1 = camera_pitch(R, th), gain = (p1 - p0) / th, margin = 3 * M_PI / 180;
+    double p_lo = p0 < 0 ? p0 : -margin, p_hi = p0 > 0 ? p0 : margin, target = fmax(fmin(p1, p_hi), p_lo);
+    if (fabs(atan(bc[0])) > 25 * M_PI / 180) return 0; /* no floor a person walks on */
+    th = fabs(gain) > 0.5 ? (target - p0) / gain : 0;
+    if (fabs(th) < 0.5 * M_PI / 180 || fabs(th) > 20 * M_PI / 180) return 0;
+    v3 nrm = V(0, cos(th), -sin(th)), up = V(0, 1, 0);
+    m3 H = turn_matrix(nrm, up), Rn;
+    for (int i = 0; i < c->n; i++) {
+        if (!c->present[i]) continue;
+        v3 h = sub(mid(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]), c->cam);
+        v3 d = sub(mv(&H, h), h);
+        for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(c->P[i * N33 + k], d);
+    }
+    for (int r = 0; r < 3; r++)
+        for (int col = 0; col < 3; col++)
+            Rn.m[r][col] = R->m[r][0] * H.m[col][0] + R->m[r][1] * H.m[col][1] + R->m[r][2] * H.m[col][2];
+    *R = Rn;
+    return fabs(th) * 180 / M_PI;
+}
+
 /* Stage 5: contacts, the body moved onto its planted feet, the feet locked
  * and kept above the floor (Y = 0); returns the frames with a planted heel. */
 static int plant_feet(clip *c, double *buf)
@@ -498,27 +627,22 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
         return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory solving the clip (%d frames)", n);
     }
     /* Stage 1: camera-frame points. */
-    double last_T[3] = {0, 0, 3}, *w = buf + 13 * (size_t)n;
+    double *w = buf + 13 * (size_t)n;
     for (int i = 0; i < n; i++) {
         int f = first + i;
-        double R[3];
-        w[i] = 0;
-        if (lm->present[f] && kire_fit_solve_root(lm, f, cam->focal, cam->cx, cam->cy, R)) {
-            memcpy(last_T, R, sizeof last_T);
-            w[i] = 1;
-        }
-        root[i] = V(last_T[0], last_T[1], last_T[2]);
+        const float *im = &lm->image[(size_t)f * N33 * 5];
         for (int k = 0; k < N33; k++) {
-            const float *im = &lm->image[((size_t)f * N33 + k) * 5], *wl = &lm->world[((size_t)f * N33 + k) * 3];
-            c.px[i * N33 + k][0] = im[0];
-            c.px[i * N33 + k][1] = im[1];
-            c.vis[i * N33 + k] = lm->present[f] ? im[3] : 0;
+            const float *wl = &lm->world[((size_t)f * N33 + k) * 3];
+            c.px[i * N33 + k][0] = im[k * 5];
+            c.px[i * N33 + k][1] = im[k * 5 + 1];
+            c.vis[i * N33 + k] = lm->present[f] ? im[k * 5 + 3] : 0;
             T[i * N33 + k] = lm->present[f] ? V(wl[0], wl[1], wl[2]) : V(0, 0, 0);
         }
     }
-    /* Stage 2 on hip-relative points (the root is not smoothed yet). */
+    /* Stage 2 on hip-relative points (the root is not solved yet). */
     fi->swaps_repaired = repair_swaps(&c, buf);
-    fi->lean_deg = o->upright ? stand_upright(&c) : 0;
+    v3 up = o->upright ? upright_axis(&c) : V(0, -1, 0);
+    solve_roots(&c, root, w);
     /* Stage 3: root depth smoothed hard, x and y lightly, then the pull to the rays. */
     {
         double *y[3] = {buf, buf + n, buf + 2 * (size_t)n}, *x[3] = {buf + 3 * (size_t)n, buf + 4 * (size_t)n, buf + 5 * (size_t)n};
@@ -533,13 +657,27 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
             for (int k = 0; k < N33; k++) T[i * N33 + k] = add(T[i * N33 + k], V(x[0][i], x[1][i], x[2][i]));
     }
     pull_to_rays(&c, cam->focal, cam->cx, cam->cy, o->reproj_weight);
-    /* Camera axes (x right, y down, z forward) -> world (X right, Y up, Z toward the camera). */
-    for (size_t i = 0; i < (size_t)n * N33; i++) T[i] = V(T[i].x, -T[i].y, -T[i].z);
+    /* The clip turned upright about the camera, then camera axes (x right, y down, z forward) -> world
+     * (X right, Y up, Z toward the camera); the camera's rotation world -> camera follows: G^T flip. */
+    m3 G = turn_matrix(up, V(0, -1, 0)), R;
+    for (size_t i = 0; i < (size_t)n * N33; i++) {
+        v3 p = mv(&G, T[i]);
+        T[i] = V(p.x, -p.y, -p.z);
+    }
+    for (int r = 0; r < 3; r++)
+        for (int q = 0; q < 3; q++) R.m[r][q] = G.m[q][r] * (q == 0 ? 1 : -1);
+    fi->lean_deg = acos(fmax(-1, fmin(1, -up.y))) * 180 / M_PI;
     smooth_clip(&c, o, buf);
-    /* Stage 5. */
+    /* Stage 4b and 5. */
     double floor_y = find_floor(&c, buf);
     for (size_t i = 0; i < (size_t)n * N33; i++) T[i].y -= floor_y;
     c.cam = V(0, -floor_y, 0);
+    if (o->contacts && (fi->floor_level_deg = level_floor(&c, &R)) > 0) {
+        double dy = floor_height(&c, buf);
+        for (size_t i = 0; i < (size_t)n * N33; i++) T[i].y -= dy;
+        c.cam.y -= dy, floor_y += dy;
+    }
+    memcpy(fi->camera.R, R.m, sizeof R.m);
     fi->contact_frames = o->contacts ? plant_feet(&c, buf) : 0;
     fi->floor_offset = floor_y;
     free(c.px), free(c.vis), free(buf), free(root);

@@ -530,8 +530,9 @@ typedef struct kire_fit_opts {
     double accel_knee;     /* m/s^2: accelerations above it are smoothed less (robust), so a punch's
                               start and stop stay sharp (default 40) */
     int contacts;          /* 1 (default): plant feet in contact with the floor */
-    int upright;           /* 1 (default): turn the body so that it stands upright on average over the clip
-                              (corrects BlazePose's lean and a tilted camera) */
+    int upright;           /* 1 (default): turn the clip about the camera so that the body stands upright on
+                              average (a tilted camera; BlazePose's own lean, where the floor under a
+                              travelling person shows it) */
     double max_gap;        /* seconds (default 0.5): a stretch without the person up to this long is bridged by
                               the solve; a longer one holds the last pose seen before it (none is invented) */
 } kire_fit_opts;

@@ -5,13 +5,13 @@
  * (frame.c) turns into joint rotations with exact bone lengths.
  *
  * Stages, in order (each a small function over whole arrays):
- *  1. camera-frame points: the root of each frame from a pinhole fit of the
- *     image landmarks against the metric world landmarks, plus the world
- *     landmarks;
+ *  1. camera-frame points: the image landmarks and the metric world
+ *     landmarks (hip-relative);
  *  2. left/right repair: a limb (or the whole body) whose labels swapped
  *     since the previous frame is swapped back; the world's up as the camera
  *     sees it, from the body's mean ankles-to-shoulders direction; each
- *     frame's root from a pinhole fit;
+ *     frame's root from a pinhole fit of the image landmarks against the
+ *     world landmarks;
  *  3. the root's depth smoothed hard (it is the noisiest), then each point
  *     pulled toward its image ray (robust: a landmark far from its 3D
  *     estimate pulls less) so the skeleton lies on the video;
@@ -492,7 +492,7 @@ static int fit_depth_slope(const v3 *q, const double *w, int m, double bc[2])
 
 /* Where the feet stood (world): in each half second, the lowest heel of
  * either foot, which is on the floor unless the person is in the air (the
- * plane's robust weights take those); returns the count. */
+ * floor line's robust weights take those); returns the count. */
 static int footprints(const clip *c, v3 *q, double *w, int max)
 {
     int m = 0, win = (int)lround(0.5 * c->fps);
@@ -521,12 +521,12 @@ static double camera_pitch(const m3 *R, double th)
 }
 
 /* Stage 4b (world axes). The floor under the footprints: where the person
- * travels (footprints spread over a metre or more), the plane through them
- * (robust: a footprint off it by more than 5 cm counts less) shows how far
- * the upright turn took the body's own lean for the camera's tilt. The hips'
- * path is turned about the camera onto the level (each frame's pose kept
- * upright, at most 20 degrees) and the camera with it: R = R H^T. Returns
- * the floor's slope that was levelled (degrees). */
+ * travels in depth (footprints spread over a metre or more), the line of
+ * their heights along the depth (robust: a footprint off it by more than
+ * 5 cm counts less) shows how much of the upright turn was the body's own
+ * lean, not the camera's tilt. The hips' path is turned about the camera
+ * onto the level (each frame's pose kept upright, at most 20 degrees) and
+ * the camera with it: R = R H^T. Returns the turn given back (degrees). */
 static double level_floor(clip *c, m3 *R)
 {
     enum { MAX_PRINTS = 4096 };
@@ -544,9 +544,10 @@ static double level_floor(clip *c, m3 *R)
     }
     /* The floor can only give back the part of the upright turn that was the body's lean: the camera's
      * pitch is moved toward level, overshooting by at most 3 degrees. */
-    double th = atan(bc[0]), p0 = camera_pitch(R, 0), p1 = camera_pitch(R, th), gain = (p1 - p0) / th, margin = 3 * M_PI / 180;
+    double th = atan(bc[0]), margin = 3 * M_PI / 180;
+    if (fabs(th) > 25 * M_PI / 180 || fabs(th) < 1e-6) return 0; /* no floor a person walks on, or level */
+    double p0 = camera_pitch(R, 0), p1 = camera_pitch(R, th), gain = (p1 - p0) / th;
     double p_lo = p0 < 0 ? p0 : -margin, p_hi = p0 > 0 ? p0 : margin, target = fmax(fmin(p1, p_hi), p_lo);
-    if (fabs(atan(bc[0])) > 25 * M_PI / 180) return 0; /* no floor a person walks on */
     th = fabs(gain) > 0.5 ? (target - p0) / gain : 0;
     if (fabs(th) < 0.5 * M_PI / 180 || fabs(th) > 20 * M_PI / 180) return 0;
     v3 nrm = V(0, cos(th), -sin(th)), up = V(0, 1, 0);
@@ -672,7 +673,7 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     double floor_y = find_floor(&c, buf);
     for (size_t i = 0; i < (size_t)n * N33; i++) T[i].y -= floor_y;
     c.cam = V(0, -floor_y, 0);
-    if (o->contacts && (fi->floor_level_deg = level_floor(&c, &R)) > 0) {
+    if (o->upright && (fi->floor_level_deg = level_floor(&c, &R)) > 0) {
         double dy = floor_height(&c, buf);
         for (size_t i = 0; i < (size_t)n * N33; i++) T[i].y -= dy;
         c.cam.y -= dy, floor_y += dy;

@@ -18,6 +18,7 @@
 static double g_walk = 0.5;   /* m/s to the right */
 static double g_jump[2] = {0, 0}; /* seconds: both feet off the floor (hips 0.3 m up) */
 static double g_slide = 0;    /* m: the left foot slides back and forth by this much (2 Hz) */
+static double g_kick = -1;    /* s: when the right leg kicks forward (1.2 rad out and back in 0.4 s); < 0 none */
 static double g_depth = 0;    /* m/s toward the camera (from 5 m away when non-zero) */
 static double g_tilt = 0;     /* radians: the camera pitched down */
 
@@ -69,6 +70,13 @@ static void make_landmarks(kire_landmarks *lm, int n)
         SETP(28, ax, ay, az);
         SETP(30, ax, ay - 0.05, az - 0.05);
         SETP(32, ax, ay - 0.08, az + 0.14);
+        if (g_kick >= 0 && t >= g_kick && t < g_kick + 0.4) { /* the right leg swung forward about its hip */
+            double a = 1.2 * sin(M_PI * (t - g_kick) / 0.4), ca = cos(a), sa = sin(a);
+            for (int k = 26; k <= 32; k += 2) {
+                double y = P[k][1], z = P[k][2];
+                P[k][1] = y * ca - z * sa, P[k][2] = -y * sa + z * ca;
+            }
+        }
         /* head */
         SETP(7, 0.07, 0.68, -0.03);
         SETP(8, -0.07, 0.68, -0.03);
@@ -418,6 +426,44 @@ static void test_fit_camera_tilt_from_floor(void **state)
     kire_landmarks_free(&tilted), kire_landmarks_free(&leaning);
 }
 
+/* Fastest speed (m/frame, central differences) of point j relative to point h, stride floats per frame. */
+static double peak_speed(const float *p, int n, size_t stride, size_t j, size_t h)
+{
+    double best = 0;
+    for (int f = 1; f + 1 < n; f++) {
+        double s = 0;
+        for (int c = 0; c < 3; c++) {
+            double d = (p[(f + 1) * stride + j * 3 + c] - p[(f + 1) * stride + h * 3 + c]) -
+                       (p[(f - 1) * stride + j * 3 + c] - p[(f - 1) * stride + h * 3 + c]);
+            s += d * d;
+        }
+        best = fmax(best, 0.5 * sqrt(s));
+    }
+    return best;
+}
+
+/* The legs are smoothed harder than the arms (their landmarks tremble
+ * most), but a kick (the foot at 7-8 m/s) keeps its speed. */
+static void test_fit_keeps_a_kick(void **state)
+{
+    (void)state;
+    kire_landmarks lm;
+    g_walk = 0, g_kick = 1.0;
+    make_landmarks(&lm, 75);
+    g_walk = 0.5, g_kick = -1;
+    kire_motion m;
+    kire_fit_info info;
+    float *w = fit_joints(&lm, NULL, &m, &info);
+    double in = peak_speed(lm.world, 75, KIRE_POSE_N * 3, KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_HIP);
+    double out = peak_speed(w, 75, KIRE_J_COUNT * 3, KIRE_J_RFOOT, KIRE_J_RUPLEG);
+    print_message("kick: ankle peak %.3f m/frame in the landmarks, %.3f fitted (%.2f)\n", in, out, out / in);
+    assert_true(in > 0.15);
+    assert_true(out > 0.9 * in && out < 1.1 * in);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+}
+
 /* Mean |third difference| of all joints relative to the hips (m/frame^3). */
 static double jitter(const float *w, int n)
 {
@@ -561,6 +607,7 @@ int main(void)
         cmocka_unit_test(test_fit_removes_jitter),
         cmocka_unit_test(test_fit_stands_leaning_landmarks_upright),
         cmocka_unit_test(test_fit_camera_tilt_from_floor),
+        cmocka_unit_test(test_fit_keeps_a_kick),
         cmocka_unit_test(test_fit_plants_feet_and_keeps_jumps),
         cmocka_unit_test(test_convert_shared_clips),
     };

@@ -39,6 +39,10 @@
  * (slow: each new contact's anchor carries its own depth error). */
 #define ROOT_MAX_HZ 3.0
 #define FOLLOW_FEET_HZ 1.0
+/* The legs' (knees to toes) highest cutoff, as a share of the arms' and the
+ * head's: BlazePose's legs tremble most, and a foot that trembles cannot be
+ * seen to stand still (the contacts); a kick keeps its peak speed. */
+#define LEG_MAX_SHARE (2.0 / 3.0)
 /* Height (m over the floor) at which a planted heel or toe is let go. */
 #define CONTACT_H_OFF 0.18
 
@@ -261,7 +265,8 @@ static void smooth_track(v3 *track, size_t stride, const double *w, int n, const
     for (int i = 0; i < n; i++) track[i * stride] = V(x[0][i], x[1][i], x[2][i]);
 }
 
-/* Stage 4 (world axes): root = hip midpoint, smoothed; points relative to it, smoothed. */
+/* Stage 4 (world axes): root = hip midpoint, smoothed; points relative to it, smoothed (the legs'
+ * cutoff at LEG_MAX_SHARE of the others'). */
 static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
 {
     int n = c->n;
@@ -274,12 +279,15 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
     ro.smooth_max_hz = fmin(o->smooth_max_hz, ROOT_MAX_HZ);
     ro.smooth_min_hz = fmin(o->smooth_min_hz, ro.smooth_max_hz);
     smooth_track(root, 1, w, n, &ro, c->fps, buf);
+    kire_fit_opts lo = *o;
+    lo.smooth_max_hz = LEG_MAX_SHARE * o->smooth_max_hz;
+    lo.smooth_min_hz = fmin(o->smooth_min_hz, lo.smooth_max_hz);
     for (int k = 0; k < N33; k++) {
         for (int i = 0; i < n; i++) {
             rel[i] = sub(c->P[i * N33 + k], hip[i]);
             w[i] = c->present[i] ? 0.2 + 0.8 * c->vis[i * N33 + k] : 0;
         }
-        smooth_track(rel, 1, w, n, o, c->fps, buf);
+        smooth_track(rel, 1, w, n, k >= KIRE_LM_LEFT_KNEE ? &lo : o, c->fps, buf);
         for (int i = 0; i < n; i++) c->P[i * N33 + k] = rel[i];
     }
     for (int i = 0; i < n; i++)

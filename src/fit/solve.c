@@ -622,6 +622,22 @@ done:
     return frames;
 }
 
+/* Stage 4a: the clip turned upright about the camera (up: the world's up in
+ * camera axes), then camera axes (x right, y down, z forward) -> world (X
+ * right, Y up, Z toward the camera); R: the camera's rotation world ->
+ * camera, G^T then the flip. Returns the turn (degrees). */
+static double turn_upright(clip *c, v3 up, m3 *R)
+{
+    m3 G = turn_matrix(up, V(0, -1, 0));
+    for (size_t i = 0; i < (size_t)c->n * N33; i++) {
+        v3 p = mv(&G, c->P[i]);
+        c->P[i] = V(p.x, -p.y, -p.z);
+    }
+    for (int r = 0; r < 3; r++)
+        for (int q = 0; q < 3; q++) R->m[r][q] = G.m[q][r] * (q == 0 ? 1 : -1);
+    return acos(fmax(-1, fmin(1, -up.y))) * 180 / M_PI;
+}
+
 kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last, const kire_fit_camera *cam,
                                   const kire_fit_opts *o, v3 *T, kire_fit_info *fi, kire_error *err)
 {
@@ -666,16 +682,8 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
             for (int k = 0; k < N33; k++) T[i * N33 + k] = add(T[i * N33 + k], V(x[0][i], x[1][i], x[2][i]));
     }
     pull_to_rays(&c, cam->focal, cam->cx, cam->cy, o->reproj_weight);
-    /* The clip turned upright about the camera, then camera axes (x right, y down, z forward) -> world
-     * (X right, Y up, Z toward the camera); the camera's rotation world -> camera follows: G^T flip. */
-    m3 G = turn_matrix(up, V(0, -1, 0)), R;
-    for (size_t i = 0; i < (size_t)n * N33; i++) {
-        v3 p = mv(&G, T[i]);
-        T[i] = V(p.x, -p.y, -p.z);
-    }
-    for (int r = 0; r < 3; r++)
-        for (int q = 0; q < 3; q++) R.m[r][q] = G.m[q][r] * (q == 0 ? 1 : -1);
-    fi->lean_deg = acos(fmax(-1, fmin(1, -up.y))) * 180 / M_PI;
+    m3 R;
+    fi->lean_deg = turn_upright(&c, up, &R);
     smooth_clip(&c, o, buf);
     /* Stage 4b and 5. */
     double floor_y = find_floor(&c, buf);

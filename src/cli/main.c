@@ -577,9 +577,11 @@ static int cmd_convert(int argc, char **argv)
                      sum.fit.long_gaps > 1 ? "s" : "", o.conv.fit.max_gap);
         if (o.conv.fit.solver == KIRE_FIT_CLIP)
             fprintf(stderr, "kire: whole-clip solve: %d frames with left/right repaired, %d heel-frames planted (both feet), "
-                            "%d missing frames bridged%s, turned %.1f° upright, camera pitch %.1f°%s\n",
+                            "%d missing frames bridged%s, turned %.1f° upright (camera pitch %.1f°, %s)%s\n",
                     sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames - sum.fit.held_frames, held, sum.fit.lean_deg,
                     asin(fmax(-1, fmin(1, sum.fit.camera.R[2][1]))) * 180 / M_PI,
+                    sum.fit.floor_level_deg > 0 ? "from the floor under the feet"
+                                                : "the whole turn: no travel in depth to tell it from BlazePose's lean",
                     o.conv.fit.trim ? "" : ", poses held before and after the person");
         if (sum.penetration)
             fprintf(stderr, "kire: penetration: %d frames with a limb in the body or the floor (deepest %.1f cm) -> %d (%.1f cm), "

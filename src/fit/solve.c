@@ -172,17 +172,14 @@ static v3 upright_axis(const clip *c)
     return u;
 }
 
-/* The rotation matrix taking unit vector u onto unit vector v. */
+/* The rotation matrix taking unit vector u onto unit vector v (the shortest arc). */
 static m3 turn_matrix(v3 u, v3 v)
 {
-    v3 ax = cross(u, v);
-    double sn = len(ax), cs = dot(u, v);
-    m3 Q = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
-    if (sn < 1e-9) return Q;
-    ax = mul(ax, 1 / sn);
-    const double K[3][3] = {{0, -ax.z, ax.y}, {ax.z, 0, -ax.x}, {-ax.y, ax.x, 0}}, a[3] = {ax.x, ax.y, ax.z};
-    for (int r = 0; r < 3; r++)
-        for (int q = 0; q < 3; q++) Q.m[r][q] = cs * (r == q) + sn * K[r][q] + (1 - cs) * a[r] * a[q];
+    const double a[3] = {u.x, u.y, u.z}, b[3] = {v.x, v.y, v.z};
+    float q[4];
+    m3 Q;
+    kire_quat_arc(a, b, q);
+    kire_quat_to_matrix(q, Q.m);
     return Q;
 }
 
@@ -205,6 +202,24 @@ static void solve_roots(const clip *c, v3 *root, double *w)
         }
         root[i] = V(last[0], last[1], last[2]);
     }
+}
+
+/* Stage 3 (camera axes): each frame's root (w: 1 where solved) smoothed, its
+ * depth hard (root_depth_hz, robust to 30 cm), x and y lightly, and added
+ * to the frame's hip-relative points. buf holds 13 n doubles. */
+static void place_roots(clip *c, const v3 *root, const double *w, const kire_fit_opts *o, double *buf)
+{
+    int n = c->n;
+    double *y[3] = {buf, buf + n, buf + 2 * (size_t)n}, *x[3] = {buf + 3 * (size_t)n, buf + 4 * (size_t)n, buf + 5 * (size_t)n};
+    double *lambda = buf + 6 * (size_t)n, *work = buf + 7 * (size_t)n;
+    for (int i = 0; i < n; i++) y[0][i] = root[i].x, y[1][i] = root[i].y, y[2][i] = root[i].z;
+    for (int d = 0; d < 3; d++) {
+        double l = kire_smooth_lambda(d == 2 ? o->root_depth_hz : o->smooth_max_hz, c->fps);
+        for (int i = 0; i < n; i++) lambda[i] = l;
+        kire_smooth_robust((const double *const *)&y[d], 1, w, lambda, n, d == 2 ? 0.3 : 0.05, 0, 2, &x[d], work);
+    }
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(c->P[i * N33 + k], V(x[0][i], x[1][i], x[2][i]));
 }
 
 /* Stage 3b: each point toward the closest point of its image ray (camera axes). */
@@ -523,9 +538,35 @@ static int footprints(const clip *c, v3 *q, double *w, int max)
  * about X: its forward axis in the world, row 2 of R H^T, against the level. */
 static double camera_pitch(const m3 *R, double th)
 {
-    m3 H = turn_matrix(V(0, cos(th), -sin(th)), V(0, 1, 0));
-    double fy = R->m[2][0] * H.m[1][0] + R->m[2][1] * H.m[1][1] + R->m[2][2] * H.m[1][2];
-    return asin(fmax(-1, fmin(1, fy)));
+    m3 H = turn_matrix(V(0, cos(th), -sin(th)), V(0, 1, 0)), Ht = mt(&H), Rn = mm(R, &Ht);
+    return asin(fmax(-1, fmin(1, Rn.m[2][1])));
+}
+
+/* The floor's slope along the depth (dY/dZ) under the footprints, robust:
+ * a footprint off the line by more than 5 cm counts less; 0 when the
+ * footprints spread less than a metre in depth (or memory is short). */
+static int floor_slope(const clip *c, double *slope)
+{
+    int max = c->n / (int)fmax(2, lround(0.5 * c->fps)) + 1, ok = 0;
+    v3 *q = malloc((size_t)max * sizeof *q);
+    double *w = malloc((size_t)max * 2 * sizeof *w), bc[2] = {0, 0}, lo = 1e9, hi = -1e9;
+    if (q && w) {
+        double *w0 = w + max;
+        int m = footprints(c, q, w0, max);
+        for (int j = 0; j < m; j++) lo = fmin(lo, q[j].z), hi = fmax(hi, q[j].z), w[j] = w0[j];
+        ok = m >= 4 && hi - lo >= 1.0;
+        for (int pass = 0; ok && pass < 3; pass++) {
+            ok = fit_depth_slope(q, w, m, bc);
+            for (int j = 0; ok && j < m; j++) {
+                double e = (q[j].y - bc[0] * q[j].z - bc[1]) / 0.05;
+                w[j] = w0[j] / (1 + e * e);
+            }
+        }
+    }
+    free(q);
+    free(w);
+    *slope = bc[0];
+    return ok;
 }
 
 /* Stage 4b (world axes). The floor under the footprints: where the person
@@ -537,39 +578,25 @@ static double camera_pitch(const m3 *R, double th)
  * the camera with it: R = R H^T. Returns the turn given back (degrees). */
 static double level_floor(clip *c, m3 *R)
 {
-    enum { MAX_PRINTS = 4096 };
-    v3 q[MAX_PRINTS];
-    double w[MAX_PRINTS], w0[MAX_PRINTS], bc[2] = {0, 0}, lo = 1e9, hi = -1e9;
-    int m = footprints(c, q, w0, MAX_PRINTS);
-    for (int j = 0; j < m; j++) lo = fmin(lo, q[j].z), hi = fmax(hi, q[j].z), w[j] = w0[j];
-    if (m < 4 || hi - lo < 1.0) return 0;
-    for (int pass = 0; pass < 3; pass++) {
-        if (!fit_depth_slope(q, w, m, bc)) return 0;
-        for (int j = 0; j < m; j++) {
-            double e = (q[j].y - bc[0] * q[j].z - bc[1]) / 0.05;
-            w[j] = w0[j] / (1 + e * e);
-        }
-    }
+    double slope;
+    if (!floor_slope(c, &slope)) return 0;
     /* The floor can only give back the part of the upright turn that was the body's lean: the camera's
      * pitch is moved toward level, overshooting by at most 3 degrees. */
-    double th = atan(bc[0]), margin = 3 * M_PI / 180;
+    double th = atan(slope), margin = 3 * M_PI / 180;
     if (fabs(th) > 25 * M_PI / 180 || fabs(th) < 1e-6) return 0; /* no floor a person walks on, or level */
     double p0 = camera_pitch(R, 0), p1 = camera_pitch(R, th), gain = (p1 - p0) / th;
     double p_lo = p0 < 0 ? p0 : -margin, p_hi = p0 > 0 ? p0 : margin, target = fmax(fmin(p1, p_hi), p_lo);
     th = fabs(gain) > 0.5 ? (target - p0) / gain : 0;
     if (fabs(th) < 0.5 * M_PI / 180 || fabs(th) > 20 * M_PI / 180) return 0;
     v3 nrm = V(0, cos(th), -sin(th)), up = V(0, 1, 0);
-    m3 H = turn_matrix(nrm, up), Rn;
+    m3 H = turn_matrix(nrm, up), Ht = mt(&H);
     for (int i = 0; i < c->n; i++) {
         if (!c->present[i]) continue;
         v3 h = sub(mid(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]), c->cam);
         v3 d = sub(mv(&H, h), h);
         for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(c->P[i * N33 + k], d);
     }
-    for (int r = 0; r < 3; r++)
-        for (int col = 0; col < 3; col++)
-            Rn.m[r][col] = R->m[r][0] * H.m[col][0] + R->m[r][1] * H.m[col][1] + R->m[r][2] * H.m[col][2];
-    *R = Rn;
+    *R = mm(R, &Ht);
     return fabs(th) * 180 / M_PI;
 }
 
@@ -668,19 +695,8 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     fi->swaps_repaired = repair_swaps(&c, buf);
     v3 up = o->upright ? upright_axis(&c) : V(0, -1, 0);
     solve_roots(&c, root, w);
-    /* Stage 3: root depth smoothed hard, x and y lightly, then the pull to the rays. */
-    {
-        double *y[3] = {buf, buf + n, buf + 2 * (size_t)n}, *x[3] = {buf + 3 * (size_t)n, buf + 4 * (size_t)n, buf + 5 * (size_t)n};
-        double *lambda = buf + 6 * (size_t)n, *work = buf + 7 * (size_t)n;
-        for (int i = 0; i < n; i++) y[0][i] = root[i].x, y[1][i] = root[i].y, y[2][i] = root[i].z;
-        for (int d = 0; d < 3; d++) {
-            double l = kire_smooth_lambda(d == 2 ? o->root_depth_hz : o->smooth_max_hz, c.fps);
-            for (int i = 0; i < n; i++) lambda[i] = l;
-            kire_smooth_robust((const double *const *)&y[d], 1, w, lambda, n, d == 2 ? 0.3 : 0.05, 0, 2, &x[d], work);
-        }
-        for (int i = 0; i < n; i++)
-            for (int k = 0; k < N33; k++) T[i * N33 + k] = add(T[i * N33 + k], V(x[0][i], x[1][i], x[2][i]));
-    }
+    /* Stage 3: the roots placed, then the pull to the rays. */
+    place_roots(&c, root, w, o, buf);
     pull_to_rays(&c, cam->focal, cam->cx, cam->cy, o->reproj_weight);
     m3 R;
     fi->lean_deg = turn_upright(&c, up, &R);

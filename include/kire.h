@@ -567,7 +567,10 @@ typedef struct kire_fit_info {
     int swaps_repaired;            /* frames whose left/right labels were swapped back */
     int contact_frames;            /* heel-frames planted, summed over both feet */
     int gap_frames;                /* frames between the first and last with a person that had none */
-    int long_gaps, held_frames;    /* gaps longer than max_gap, and their frames, which hold the last pose */
+    int long_gaps, held_frames;    /* gaps longer than max_gap, and the frames held at the last pose (theirs and
+                                      those of any gap before a cut) */
+    int cuts;                      /* places where the person jumped across the picture (a cut in the video, or
+                                      someone else tracked): the whole-clip solve smooths nothing across them */
     double floor_offset;           /* height of the floor found under the feet, before it was moved to Y = 0 */
     double lean_deg;               /* how far the clip was turned to stand upright on average (degrees) */
     double floor_level_deg;        /* of that turn, how much the floor under the feet gave back as the body's

@@ -130,7 +130,14 @@ ffmpeg -v error -y -i "$T/demo.mp4" -filter_complex \
   "[0:v]trim=0:1,setpts=PTS-STARTPTS[a];color=c=gray:s=640x480:d=1:r=30[g];[0:v]trim=1:2,setpts=PTS-STARTPTS[b];[a][g][b]concat=n=3:v=1[v]" \
   -map "[v]" -pix_fmt yuv420p "$T/gap.mp4" </dev/null
 msg=$("$KIRE" convert "$T/gap.mp4" -o "$T/gap.bvh" 2>&1); check "convert with a long gap" 0 $?
-grep -q "30 held in 1 gap longer than 0.5 s" <<< "$msg" || { echo "FAIL: long gap not reported: $msg"; failn=$((failn+1)); }
+grep -q "30 held (a gap longer than 0.5 s)" <<< "$msg" || { echo "FAIL: long gap not reported: $msg"; failn=$((failn+1)); }
+grep -q "cut" <<< "$msg" && { echo "FAIL: the same person before and after a gap taken for a cut: $msg"; failn=$((failn+1)); }
 grep -q "^Frames: 90" "$T/gap.bvh" || { echo "FAIL: gap.bvh frames: $(grep Frames: "$T/gap.bvh")"; failn=$((failn+1)); }
+# A cut in the video: the second second's picture moved 200 px to the right. The summary names it.
+ffmpeg -v error -y -i "$T/demo.mp4" -filter_complex \
+  "[0:v]trim=0:1,setpts=PTS-STARTPTS[a];[0:v]trim=1:2,setpts=PTS-STARTPTS,pad=840:480:200:0,crop=640:480:0:0[b];[a][b]concat=n=2:v=1[v]" \
+  -map "[v]" -pix_fmt yuv420p "$T/cut.mp4" </dev/null
+msg=$("$KIRE" convert "$T/cut.mp4" -o "$T/cut.bvh" 2>&1); check "convert with a cut" 0 $?
+grep -q "1 cut where the person jumped" <<< "$msg" || { echo "FAIL: the cut not reported: $msg"; failn=$((failn+1)); }
 echo "$pass passed, $failn failed"
 [[ $failn -eq 0 ]]

@@ -442,6 +442,54 @@ static double peak_speed(const float *p, int n, size_t stride, size_t j, size_t 
     return best;
 }
 
+/* Moves the picture of frames a..b-1 by dx pixels (a cut in the video: the camera moved). */
+static void shift_picture(kire_landmarks *lm, int a, int b, float dx)
+{
+    for (int f = a; f < b; f++)
+        for (int k = 0; k < KIRE_POSE_N; k++) lm->image[((size_t)f * KIRE_POSE_N + k) * 5] += dx;
+}
+
+/* A cut (the picture jumps 250 px, 2.7 torso lengths, at frame 45): two shots, each solved as if alone
+ * (nothing smeared across: the first shot's joints as when the clip ends at the cut, but for the floor
+ * and bones both shots share), and the hips on the picture on both sides. A jump that comes back
+ * within 0.1 s is a glitch, not a cut. */
+static void test_fit_solves_shots_apart(void **state)
+{
+    (void)state;
+    kire_landmarks lm, alone;
+    g_walk = 0;
+    make_landmarks(&lm, 90);
+    make_landmarks(&alone, 90);
+    g_walk = 0.5;
+    shift_picture(&lm, 45, 90, 250);
+    for (int f = 45; f < 90; f++) alone.present[f] = 0;
+    kire_motion m, ma;
+    kire_fit_info info, ia;
+    float *w = fit_joints(&lm, NULL, &m, &info), *wa = fit_joints(&alone, NULL, &ma, &ia);
+    double worst = 0, off = 0;
+    for (size_t i = 0; i < (size_t)45 * KIRE_J_COUNT; i++) worst = fmax(worst, joint_dist(w, wa, i));
+    for (int f = 35; f < 55; f++) {
+        float px[2];
+        assert_true(kire_camera_project(&info.camera, &w[(size_t)f * KIRE_J_COUNT * 3], px));
+        const float *l = &lm.image[((size_t)f * KIRE_POSE_N + KIRE_LM_LEFT_HIP) * 5], *r = &lm.image[((size_t)f * KIRE_POSE_N + KIRE_LM_RIGHT_HIP) * 5];
+        off = fmax(off, fabs(px[0] - 0.5 * (l[0] + r[0])));
+    }
+    print_message("cut: first shot %.4f m from its solve alone at worst; hips %.1f px off the picture near the cut\n", worst, off);
+    assert_int_equal(info.cuts, 1);
+    assert_int_equal(ia.cuts, 0);
+    assert_true(worst < 0.02); /* 0.57 m and 107 px with the shots smoothed as one */
+    assert_true(off < 5);
+    free(w), free(wa);
+    kire_motion_free(&m), kire_motion_free(&ma);
+    /* The same jump for three frames only: no cut. */
+    shift_picture(&lm, 48, 90, -250);
+    w = fit_joints(&lm, NULL, &m, &info);
+    assert_int_equal(info.cuts, 0);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm), kire_landmarks_free(&alone);
+}
+
 /* The legs are smoothed harder than the arms (their landmarks tremble
  * most), but a kick (the foot at 7-8 m/s) keeps its speed. */
 static void test_fit_keeps_a_kick(void **state)
@@ -457,6 +505,7 @@ static void test_fit_keeps_a_kick(void **state)
     double in = peak_speed(lm.world, 75, KIRE_POSE_N * 3, KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_HIP);
     double out = peak_speed(w, 75, KIRE_J_COUNT * 3, KIRE_J_RFOOT, KIRE_J_RUPLEG);
     print_message("kick: ankle peak %.3f m/frame in the landmarks, %.3f fitted (%.2f)\n", in, out, out / in);
+    assert_int_equal(info.cuts, 0); /* fast, not a jump across the picture */
     assert_true(in > 0.15);
     assert_true(out > 0.9 * in && out < 1.1 * in);
     free(w);
@@ -603,6 +652,7 @@ int main(void)
         cmocka_unit_test(test_fit_recovers_joints),
         cmocka_unit_test(test_fit_gaps_and_no_person),
         cmocka_unit_test(test_fit_holds_long_gaps),
+        cmocka_unit_test(test_fit_solves_shots_apart),
         cmocka_unit_test(test_fit_repairs_swaps_and_flips),
         cmocka_unit_test(test_fit_removes_jitter),
         cmocka_unit_test(test_fit_stands_leaning_landmarks_upright),

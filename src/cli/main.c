@@ -571,14 +571,17 @@ static int cmd_convert(int argc, char **argv)
                         "hips travelled %.2f m, reprojection %.1f px, %.1f s -> %s\n",
                 (long long)sum.track.frames, (long long)sum.track.frames_with_person, sum.fit.first_frame,
                 sum.fit.last_frame, sum.out_frames, sum.fps, sum.fit.root_travel, sum.reproj_px, sum.seconds, o.output);
-        char held[96] = ""; /* only when a gap was too long to bridge */
-        if (sum.fit.long_gaps)
-            snprintf(held, sizeof held, ", %d held in %d gap%s longer than %g s", sum.fit.held_frames, sum.fit.long_gaps,
-                     sum.fit.long_gaps > 1 ? "s" : "", o.conv.fit.max_gap);
+        char held[128] = "", cuts[160] = ""; /* only when a gap was too long to bridge, or the person jumped */
+        if (sum.fit.held_frames)
+            snprintf(held, sizeof held, ", %d held (a gap longer than %g s%s)", sum.fit.held_frames, o.conv.fit.max_gap,
+                     sum.fit.cuts ? ", or before a cut" : "");
+        if (sum.fit.cuts)
+            snprintf(cuts, sizeof cuts, ", %d cut%s where the person jumped across the picture (a cut in the video, or "
+                     "someone else tracked): nothing smoothed across", sum.fit.cuts, sum.fit.cuts > 1 ? "s" : "");
         if (o.conv.fit.solver == KIRE_FIT_CLIP)
             fprintf(stderr, "kire: whole-clip solve: %d frames with left/right repaired, %d heel-frames planted (both feet), "
-                            "%d missing frames bridged%s, turned %.1f° upright (camera pitch %.1f°, %s)%s\n",
-                    sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames - sum.fit.held_frames, held, sum.fit.lean_deg,
+                            "%d missing frames bridged%s%s, turned %.1f° upright (camera pitch %.1f°, %s)%s\n",
+                    sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames - sum.fit.held_frames, held, cuts, sum.fit.lean_deg,
                     asin(fmax(-1, fmin(1, sum.fit.camera.R[2][1]))) * 180 / M_PI,
                     sum.fit.floor_level_deg > 0 ? "from the floor under the feet"
                                                 : "the whole turn: no travel in depth to tell it from BlazePose's lean",

@@ -102,15 +102,21 @@ done:
 }
 
 /* How well the fitted skeleton, seen through the fit's camera, lies on the image landmarks: the mean
- * pixel distance of the limb joints from their landmarks (*px_out; NaN when no frame has both). */
+ * pixel distance of the limb joints from their landmarks (*px_out; NaN when no frame has both). Left and
+ * right are taken as labelled or swapped, arms and legs each, whichever lies closer: the whole-clip
+ * solve puts back the sides BlazePose swaps (a person facing the camera labelled as facing away), and a
+ * skeleton on the picture with its sides right is on the picture. */
 static kire_status reprojection_error(const kire_motion *m, const kire_landmarks *lm, const kire_fit_info *fit, double *px_out,
                                       kire_error *err)
 {
-    static const int pairs[12][2] = {
-        {KIRE_LM_LEFT_SHOULDER, KIRE_J_LARM}, {KIRE_LM_RIGHT_SHOULDER, KIRE_J_RARM}, {KIRE_LM_LEFT_ELBOW, KIRE_J_LFOREARM},
-        {KIRE_LM_RIGHT_ELBOW, KIRE_J_RFOREARM}, {KIRE_LM_LEFT_WRIST, KIRE_J_LHAND}, {KIRE_LM_RIGHT_WRIST, KIRE_J_RHAND},
-        {KIRE_LM_LEFT_HIP, KIRE_J_LUPLEG}, {KIRE_LM_RIGHT_HIP, KIRE_J_RUPLEG}, {KIRE_LM_LEFT_KNEE, KIRE_J_LLEG},
-        {KIRE_LM_RIGHT_KNEE, KIRE_J_RLEG}, {KIRE_LM_LEFT_ANKLE, KIRE_J_LFOOT}, {KIRE_LM_RIGHT_ANKLE, KIRE_J_RFOOT}};
+    /* Left and right of each limb joint: landmark, joint; arms (shoulder, elbow, wrist), then legs. */
+    static const int sides[6][2][2] = {
+        {{KIRE_LM_LEFT_SHOULDER, KIRE_J_LARM}, {KIRE_LM_RIGHT_SHOULDER, KIRE_J_RARM}},
+        {{KIRE_LM_LEFT_ELBOW, KIRE_J_LFOREARM}, {KIRE_LM_RIGHT_ELBOW, KIRE_J_RFOREARM}},
+        {{KIRE_LM_LEFT_WRIST, KIRE_J_LHAND}, {KIRE_LM_RIGHT_WRIST, KIRE_J_RHAND}},
+        {{KIRE_LM_LEFT_HIP, KIRE_J_LUPLEG}, {KIRE_LM_RIGHT_HIP, KIRE_J_RUPLEG}},
+        {{KIRE_LM_LEFT_KNEE, KIRE_J_LLEG}, {KIRE_LM_RIGHT_KNEE, KIRE_J_RLEG}},
+        {{KIRE_LM_LEFT_ANKLE, KIRE_J_LFOOT}, {KIRE_LM_RIGHT_ANKLE, KIRE_J_RFOOT}}};
     const int J = m->skel.n_joints;
     *px_out = NAN;
     if (J != KIRE_J_COUNT) return kire_error_set(err, KIRE_ERR_ARG, "reprojection needs Kire's skeleton");
@@ -126,12 +132,23 @@ static kire_status reprojection_error(const kire_motion *m, const kire_landmarks
         double t = fit->start_time + k * m->frame_time;
         while (f + 1 < lm->n_frames && fabs(lm->time[f + 1] - t) <= fabs(lm->time[f] - t)) f++;
         if (!lm->present[f] || fabs(lm->time[f] - t) > 0.5 * m->frame_time + 1e-6) continue;
-        for (int p = 0; p < 12; p++) {
-            float px[2];
-            if (!kire_camera_project(&fit->camera, &wp[((size_t)k * J + pairs[p][1]) * 3], px)) continue;
-            const float *l = &lm->image[((size_t)f * KIRE_POSE_N + pairs[p][0]) * 5];
-            sum += hypot(px[0] - l[0], px[1] - l[1]);
-            n++;
+        for (int g = 0; g < 2; g++) { /* arms, legs */
+            double e[2] = {0, 0};     /* labelled, swapped */
+            int used = 0;
+            for (int p = 3 * g; p < 3 * g + 3; p++) {
+                float px[2][2];
+                if (!kire_camera_project(&fit->camera, &wp[((size_t)k * J + sides[p][0][1]) * 3], px[0]) ||
+                    !kire_camera_project(&fit->camera, &wp[((size_t)k * J + sides[p][1][1]) * 3], px[1]))
+                    continue;
+                for (int s = 0; s < 2; s++)
+                    for (int side = 0; side < 2; side++) {
+                        const float *l = &lm->image[((size_t)f * KIRE_POSE_N + sides[p][side ^ s][0]) * 5];
+                        e[s] += hypot(px[side][0] - l[0], px[side][1] - l[1]);
+                    }
+                used += 2;
+            }
+            sum += fmin(e[0], e[1]);
+            n += used;
         }
     }
     free(wp);

@@ -259,8 +259,10 @@ typedef struct samples {
 } samples;
 
 /* Gaps longer than max_gap seconds (samples of frames first.. without a person) hold the last pose
- * before them: the solve would bridge them with a pose nobody saw. */
-static void hold_long_gaps(const kire_landmarks *lm, int first, samples *S, double max_gap, kire_fit_info *fi)
+ * before them: the solve would bridge them with a pose nobody saw. So does a gap before a cut (cut[]
+ * as kire_fit_find_cuts marks them, or NULL): what lies between two shots is not known. */
+static void hold_long_gaps(const kire_landmarks *lm, int first, samples *S, double max_gap, const uint8_t *cut,
+                           kire_fit_info *fi)
 {
     const int J = KIRE_J_COUNT;
     for (int i = 0; i < S->n;) {
@@ -270,12 +272,13 @@ static void hold_long_gaps(const kire_landmarks *lm, int first, samples *S, doub
         }
         int e = i;
         while (e < S->n && !lm->present[first + e]) e++;
-        if (i > 0 && e < S->n && (e - i) / (lm->fps > 0 ? lm->fps : 30) > max_gap + 1e-9) {
+        int is_long = (e - i) / (lm->fps > 0 ? lm->fps : 30) > max_gap + 1e-9;
+        if (i > 0 && e < S->n && (is_long || (cut && cut[e]))) {
             for (int k = i; k < e; k++) {
                 memcpy(&S->W[(size_t)k * J], &S->W[(size_t)(i - 1) * J], J * sizeof *S->W);
                 S->root[k] = S->root[i - 1];
             }
-            fi->long_gaps++;
+            fi->long_gaps += is_long;
             fi->held_frames += e - i;
         }
         i = e;
@@ -309,15 +312,21 @@ static void per_frame_samples(const kire_landmarks *lm, const int *fr, int n, co
     S->n = n;
 }
 
-/* The whole-clip solve: targets for every source frame first..last, then IK per frame. */
+/* The whole-clip solve: the cuts, targets for every source frame first..last, then IK per frame;
+ * gaps held where too long or at a cut. */
 static kire_status clip_samples(const kire_landmarks *lm, int first, int last, const kire_skeleton *sk,
                                 const kire_fit_camera *cam, const kire_fit_opts *o, samples *S, kire_fit_info *fi,
                                 kire_error *err)
 {
     int n = last - first + 1;
     v3 *T = malloc((size_t)n * KIRE_POSE_N * sizeof *T), P[KIRE_J_COUNT];
-    if (!T) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory solving the clip (%d frames)", n);
-    kire_status st = kire_fit_clip_targets(lm, first, last, cam, o, T, fi, err);
+    uint8_t *cut = malloc((size_t)n);
+    if (!T || !cut) {
+        free(T), free(cut);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory solving the clip (%d frames)", n);
+    }
+    fi->cuts = kire_fit_find_cuts(lm, first, last, cut);
+    kire_status st = kire_fit_clip_targets(lm, first, last, cut, cam, o, T, fi, err);
     if (!st) {
         kire_frame_solver fs;
         memset(&fs, 0, sizeof fs);
@@ -328,8 +337,10 @@ static kire_status clip_samples(const kire_landmarks *lm, int first, int last, c
             S->t[i] = lm->time[first + i];
         }
         S->n = n;
+        hold_long_gaps(lm, first, S, o->max_gap, cut, fi);
     }
     free(T);
+    free(cut);
     return st;
 }
 
@@ -474,7 +485,6 @@ kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts,
     fi.camera = (kire_camera){W_img, H_img, cam.focal, cam.cx, cam.cy, {0, 0, 0}, {{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}};
     if (o.solver == KIRE_FIT_CLIP) {
         if ((st = clip_samples(lm, first, last, &sk, &cam, &o, &S, &fi, err))) goto done;
-        hold_long_gaps(lm, first, &S, o.max_gap, &fi);
     } else {
         per_frame_samples(lm, fr, n, &sk, &cam, &o, &S, buf);
     }

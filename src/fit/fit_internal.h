@@ -71,10 +71,18 @@ typedef struct kire_fit_camera {
  * its image against its world landmarks; 0 when too few are visible. */
 int kire_fit_solve_root(const float *image, const v3 *W, double focal, double cx, double cy, double T[3]);
 
+/* Cuts (cuts.c): cut[f - first] = 1 at each present frame f of first..last
+ * where the person jumped across the picture since the last present frame
+ * (a cut in the video, or someone else tracked), with a shot of at least
+ * 0.3 s on either side; returns how many. */
+int kire_fit_find_cuts(const kire_landmarks *lm, int first, int last, uint8_t *cut);
+
 /* The whole-clip solve (solve.c): target points T[(f - first) * 33 + k] for
- * source frames first..last in world axes with the floor at Y = 0; fills
- * the info's swaps_repaired, contact_frames and floor_offset. */
-kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last, const kire_fit_camera *cam,
-                                  const kire_fit_opts *o, v3 *T, kire_fit_info *fi, kire_error *err);
+ * source frames first..last in world axes with the floor at Y = 0, nothing
+ * smoothed across a cut (cut as kire_fit_find_cuts marks them); fills the
+ * info's swaps_repaired, contact_frames and floor_offset. */
+kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last, const uint8_t *cut,
+                                  const kire_fit_camera *cam, const kire_fit_opts *o, v3 *T, kire_fit_info *fi,
+                                  kire_error *err);
 
 #endif

@@ -55,6 +55,7 @@ typedef struct clip {
     int n;                 /* source frames first..last */
     double fps;
     const uint8_t *present;
+    const uint8_t *cut;    /* [n] 1: a new shot starts here (cuts.c); nothing is smoothed across */
     v3 *P;                 /* [n][33] points (camera axes, then world axes) */
     float (*px)[2];        /* [n][33] image landmarks (px) */
     float *vis;            /* [n][33] visibility */
@@ -76,6 +77,13 @@ static void swap_labels(clip *c, int i, int group)
 
 static int cmpd(const void *a, const void *b);
 
+/* No second difference straddles a cut: a shot's motion is not smeared into the next. */
+static void break_at_cuts(const clip *c, double *lambda)
+{
+    for (int i = 1; i < c->n; i++)
+        if (c->cut[i]) lambda[i - 1] = lambda[i] = 0;
+}
+
 /* Hip-relative point k of frame i. */
 static v3 rel_point(const clip *c, int i, int k)
 {
@@ -87,6 +95,10 @@ static v3 rel_point(const clip *c, int i, int k)
 static void group_reference(const clip *c, int i, int h, int group, v3 *ref, double *buf)
 {
     int lo = i - h < 0 ? 0 : i - h, hi = i + h >= c->n ? c->n - 1 : i + h, r = 0;
+    for (int j = i; j > lo; j--) /* within i's shot */
+        if (c->cut[j]) lo = j;
+    for (int j = i + 1; j <= hi; j++)
+        if (c->cut[j]) hi = j - 1;
     for (int p = limb_group[group][0]; p < limb_group[group][1]; p++)
         for (int side = 0; side < 2; side++, r++) {
             int k = swap_pairs[p][side];
@@ -216,6 +228,7 @@ static void place_roots(clip *c, const v3 *root, const double *w, const kire_fit
     for (int d = 0; d < 3; d++) {
         double l = kire_smooth_lambda(d == 2 ? o->root_depth_hz : o->smooth_max_hz, c->fps);
         for (int i = 0; i < n; i++) lambda[i] = l;
+        break_at_cuts(c, lambda);
         kire_smooth_robust((const double *const *)&y[d], 1, w, lambda, n, d == 2 ? 0.3 : 0.05, 0, 2, &x[d], work);
     }
     for (int i = 0; i < n; i++)
@@ -261,9 +274,10 @@ static void track_speed(double *const x[3], int n, double fps, double *speed)
 
 /* Smooths a 3-D track (n samples, stride in v3s) in place: a first pass at
  * the highest cutoff gives the speed, the second uses the adaptive cutoff. */
-static void smooth_track(v3 *track, size_t stride, const double *w, int n, const kire_fit_opts *o, double fps,
-                         double *buf)
+static void smooth_track(const clip *c, v3 *track, size_t stride, const double *w, const kire_fit_opts *o, double *buf)
 {
+    int n = c->n;
+    double fps = c->fps;
     double *y[3] = {buf, buf + n, buf + 2 * (size_t)n}, *x[3] = {buf + 3 * (size_t)n, buf + 4 * (size_t)n, buf + 5 * (size_t)n};
     double *speed = buf + 6 * (size_t)n, *lambda = buf + 7 * (size_t)n, *work = buf + 8 * (size_t)n;
     for (int i = 0; i < n; i++) {
@@ -273,9 +287,11 @@ static void smooth_track(v3 *track, size_t stride, const double *w, int n, const
     }
     double l0 = kire_smooth_lambda(0.5 * o->smooth_max_hz, fps);
     for (int i = 0; i < n; i++) lambda[i] = l0;
+    break_at_cuts(c, lambda);
     kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0.05, 0, 2, x, work);
     track_speed(x, n, fps, speed);
     adaptive_lambda(speed, n, o, fps, lambda);
+    break_at_cuts(c, lambda);
     kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0.05, o->accel_knee / (fps * fps), 3, x, work);
     for (int i = 0; i < n; i++) track[i * stride] = V(x[0][i], x[1][i], x[2][i]);
 }
@@ -293,7 +309,7 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
     kire_fit_opts ro = *o; /* the body's centre moves smoothly: at most 3 Hz, however fast */
     ro.smooth_max_hz = fmin(o->smooth_max_hz, ROOT_MAX_HZ);
     ro.smooth_min_hz = fmin(o->smooth_min_hz, ro.smooth_max_hz);
-    smooth_track(root, 1, w, n, &ro, c->fps, buf);
+    smooth_track(c, root, 1, w, &ro, buf);
     kire_fit_opts lo = *o;
     lo.smooth_max_hz = LEG_MAX_SHARE * o->smooth_max_hz;
     lo.smooth_min_hz = fmin(o->smooth_min_hz, lo.smooth_max_hz);
@@ -302,7 +318,7 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
             rel[i] = sub(c->P[i * N33 + k], hip[i]);
             w[i] = c->present[i] ? 0.2 + 0.8 * c->vis[i * N33 + k] : 0;
         }
-        smooth_track(rel, 1, w, n, k >= KIRE_LM_LEFT_KNEE ? &lo : o, c->fps, buf);
+        smooth_track(c, rel, 1, w, k >= KIRE_LM_LEFT_KNEE ? &lo : o, buf);
         for (int i = 0; i < n; i++) c->P[i * N33 + k] = rel[i];
     }
     for (int i = 0; i < n; i++)
@@ -490,6 +506,7 @@ static void root_from_contacts(clip *c, const v3 *back, const double *weight, v3
         w[i] = sw > 0 ? fmax(wl, wr) : 0.01; /* between contacts: bridged, drawn weakly back to no shift */
         lambda[i] = l;
     }
+    break_at_cuts(c, lambda);
     kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0, 0, 0, x, work);
     v3 *r = (v3 *)(buf + 13 * (size_t)n); /* 3n doubles */
     for (int i = 0; i < n; i++) {
@@ -665,11 +682,12 @@ static double turn_upright(clip *c, v3 up, m3 *R)
     return acos(fmax(-1, fmin(1, -up.y))) * 180 / M_PI;
 }
 
-kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last, const kire_fit_camera *cam,
-                                  const kire_fit_opts *o, v3 *T, kire_fit_info *fi, kire_error *err)
+kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last, const uint8_t *cut,
+                                  const kire_fit_camera *cam, const kire_fit_opts *o, v3 *T, kire_fit_info *fi,
+                                  kire_error *err)
 {
     int n = last - first + 1;
-    clip c = {n, lm->fps > 0 ? lm->fps : 30, lm->present + first, T, NULL, NULL, cam->focal, cam->cx, cam->cy, {0, 0, 0}};
+    clip c = {n, lm->fps > 0 ? lm->fps : 30, lm->present + first, cut, T, NULL, NULL, cam->focal, cam->cx, cam->cy, {0, 0, 0}};
     c.px = malloc((size_t)n * N33 * sizeof *c.px);
     c.vis = malloc((size_t)n * N33 * sizeof *c.vis);
     double *buf = malloc((size_t)(n > 64 ? n : 64) * 16 * sizeof *buf);

@@ -554,6 +554,9 @@ typedef struct kire_camera {
  * (px untouched) when p is not in front of the camera, else 1. */
 KIRE_API int kire_camera_project(const kire_camera *c, const float p[3], float px[2]);
 
+/* How many cuts kire_fit_info lists the times of. */
+#define KIRE_FIT_CUTS_LISTED 8
+
 /* What the fit found, and the camera it used. */
 typedef struct kire_fit_info {
     int first_frame, last_frame;   /* source frames with a person: first and last */
@@ -571,6 +574,8 @@ typedef struct kire_fit_info {
                                       those of any gap before a cut) */
     int cuts;                      /* places where the person jumped across the picture (a cut in the video, or
                                       someone else tracked): the whole-clip solve smooths nothing across them */
+    double cut_time[KIRE_FIT_CUTS_LISTED]; /* source times (s) of the first cuts, as many as cuts (at most
+                                              KIRE_FIT_CUTS_LISTED) */
     double floor_offset;           /* height of the floor found under the feet, before it was moved to Y = 0 */
     double lean_deg;               /* how far the clip was turned to stand upright on average (degrees) */
     double floor_level_deg;        /* of that turn, how much the floor under the feet gave back as the body's
@@ -582,7 +587,9 @@ typedef struct kire_fit_info {
  * start_time + k / fps, start_time being the first frame's (the video's
  * timeline) or, with trim, the first frame with a person; frames before the
  * first and after the last with a person hold the nearest pose; gaps up to
- * opts.max_gap are bridged, longer ones hold the pose before them. opts and info may be NULL. KIRE_ERR_NO_PERSON when no frame has
+ * opts.max_gap are bridged, longer ones (and any just before a cut: the person jumped across the
+ * picture) hold the pose before them; the whole-clip solve smooths nothing across a cut. opts and info
+ * may be NULL. KIRE_ERR_NO_PERSON when no frame has
  * a person, KIRE_ERR_ARG for bad options or landmarks without width,
  * height and fps, KIRE_ERR_NOMEM. */
 KIRE_API kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts, kire_motion *out,

@@ -138,6 +138,6 @@ ffmpeg -v error -y -i "$T/demo.mp4" -filter_complex \
   "[0:v]trim=0:1,setpts=PTS-STARTPTS[a];[0:v]trim=1:2,setpts=PTS-STARTPTS,pad=840:480:200:0,crop=640:480:0:0[b];[a][b]concat=n=2:v=1[v]" \
   -map "[v]" -pix_fmt yuv420p "$T/cut.mp4" </dev/null
 msg=$("$KIRE" convert "$T/cut.mp4" -o "$T/cut.bvh" 2>&1); check "convert with a cut" 0 $?
-grep -q "1 cut where the person jumped" <<< "$msg" || { echo "FAIL: the cut not reported: $msg"; failn=$((failn+1)); }
+grep -q "1 cut where the person jumped .* at 1.0[0-9] s" <<< "$msg" || { echo "FAIL: the cut not reported: $msg"; failn=$((failn+1)); }
 echo "$pass passed, $failn failed"
 [[ $failn -eq 0 ]]

@@ -106,6 +106,15 @@ static void make_landmarks(kire_landmarks *lm, int n)
     }
 }
 
+/* Two copies of n frames of the person standing (not walking), to plant a fault in one. */
+static void make_standing_pair(kire_landmarks *a, kire_landmarks *b, int n)
+{
+    g_walk = 0;
+    make_landmarks(a, n);
+    make_landmarks(b, n);
+    g_walk = 0.5;
+}
+
 static void test_fit_recovers_joints(void **state)
 {
     (void)state;
@@ -351,10 +360,7 @@ static void test_fit_stands_leaning_landmarks_upright(void **state)
 {
     (void)state;
     kire_landmarks lm, lean;
-    g_walk = 0;
-    make_landmarks(&lm, 60);
-    make_landmarks(&lean, 60);
-    g_walk = 0.5;
+    make_standing_pair(&lm, &lean, 60);
     /* BlazePose's lean: the whole body pitched 12 degrees (feet farther from the camera). */
     double a = 12 * M_PI / 180;
     for (size_t i = 0; i < (size_t)60 * KIRE_POSE_N; i++) {
@@ -457,10 +463,7 @@ static void test_fit_solves_shots_apart(void **state)
 {
     (void)state;
     kire_landmarks lm, alone;
-    g_walk = 0;
-    make_landmarks(&lm, 90);
-    make_landmarks(&alone, 90);
-    g_walk = 0.5;
+    make_standing_pair(&lm, &alone, 90);
     shift_picture(&lm, 45, 90, 250);
     for (int f = 45; f < 90; f++) alone.present[f] = 0;
     kire_motion m, ma;
@@ -476,6 +479,7 @@ static void test_fit_solves_shots_apart(void **state)
     }
     print_message("cut: first shot %.4f m from its solve alone at worst; hips %.1f px off the picture near the cut\n", worst, off);
     assert_int_equal(info.cuts, 1);
+    assert_near(info.cut_time[0], 45 / 30.0, 1e-9);
     assert_int_equal(ia.cuts, 0);
     assert_true(worst < 0.02); /* 0.57 m and 107 px with the shots smoothed as one */
     assert_true(off < 5);
@@ -537,10 +541,7 @@ static void test_fit_removes_jitter(void **state)
 {
     (void)state;
     kire_landmarks lm, noisy;
-    g_walk = 0;
-    make_landmarks(&lm, 120);
-    make_landmarks(&noisy, 120);
-    g_walk = 0.5;
+    make_standing_pair(&lm, &noisy, 120);
     unsigned seed = 7;
     for (size_t i = 0; i < (size_t)120 * KIRE_POSE_N; i++) {
         for (int c = 0; c < 3; c++) noisy.world[i * 3 + c] += (float)(0.015 * ((rand_r(&seed) / (double)RAND_MAX) * 2 - 1));

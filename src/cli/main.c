@@ -571,13 +571,18 @@ static int cmd_convert(int argc, char **argv)
                         "hips travelled %.2f m, reprojection %.1f px, %.1f s -> %s\n",
                 (long long)sum.track.frames, (long long)sum.track.frames_with_person, sum.fit.first_frame,
                 sum.fit.last_frame, sum.out_frames, sum.fps, sum.fit.root_travel, sum.reproj_px, sum.seconds, o.output);
-        char held[128] = "", cuts[160] = ""; /* only when a gap was too long to bridge, or the person jumped */
+        char held[128] = "", cuts[320] = ""; /* only when a gap was too long to bridge, or the person jumped */
         if (sum.fit.held_frames)
             snprintf(held, sizeof held, ", %d held (a gap longer than %g s%s)", sum.fit.held_frames, o.conv.fit.max_gap,
                      sum.fit.cuts ? ", or before a cut" : "");
-        if (sum.fit.cuts)
+        if (sum.fit.cuts) {
+            char at[160] = "";
+            for (int k = 0, len = 0; k < sum.fit.cuts && k < KIRE_FIT_CUTS_LISTED && len < (int)sizeof at - 16; k++)
+                len += snprintf(at + len, sizeof at - len, "%s%.2f", k ? ", " : "", sum.fit.cut_time[k]);
             snprintf(cuts, sizeof cuts, ", %d cut%s where the person jumped across the picture (a cut in the video, or "
-                     "someone else tracked): nothing smoothed across", sum.fit.cuts, sum.fit.cuts > 1 ? "s" : "");
+                     "someone else tracked) at %s%s s: nothing smoothed across", sum.fit.cuts, sum.fit.cuts > 1 ? "s" : "", at,
+                     sum.fit.cuts > KIRE_FIT_CUTS_LISTED ? ", …" : "");
+        }
         if (o.conv.fit.solver == KIRE_FIT_CLIP)
             fprintf(stderr, "kire: whole-clip solve: %d frames with left/right repaired, %d heel-frames planted (both feet), "
                             "%d missing frames bridged%s%s, turned %.1f° upright (camera pitch %.1f°, %s)%s\n",

@@ -326,6 +326,8 @@ static kire_status clip_samples(const kire_landmarks *lm, int first, int last, c
         return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory solving the clip (%d frames)", n);
     }
     fi->cuts = kire_fit_find_cuts(lm, first, last, cut);
+    for (int i = 0, k = 0; i < n && k < KIRE_FIT_CUTS_LISTED; i++)
+        if (cut[i]) fi->cut_time[k++] = lm->time[first + i];
     kire_status st = kire_fit_clip_targets(lm, first, last, cut, cam, o, T, fi, err);
     if (!st) {
         kire_frame_solver fs;

@@ -579,7 +579,8 @@ typedef struct kire_fit_info {
     double floor_offset;           /* height of the floor found under the feet, before it was moved to Y = 0 */
     double lean_deg;               /* how far the clip was turned to stand upright on average (degrees) */
     double floor_level_deg;        /* of that turn, how much the floor under the feet gave back as the body's
-                                      own lean rather than the camera's tilt (degrees; 0: no travel in depth) */
+                                      own lean rather than the camera's pitch or roll (degrees; 0: no travel in
+                                      depth or across the picture) */
 } kire_fit_info;
 
 /* Fits Kire's skeleton to the landmarks, at a uniform frame rate, into out

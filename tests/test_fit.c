@@ -448,6 +448,39 @@ static double peak_speed(const float *p, int n, size_t stride, size_t j, size_t 
     return best;
 }
 
+static double camera_roll(const kire_fit_info *fi) { return asin(fi->camera.R[0][1]) * 180 / M_PI; }
+
+/* A walk across the picture (1.5 m to the right) from a level camera, with BlazePose's lean seen from
+ * the side: the whole body rolled 10 degrees in the camera's axes. The floor under the footprints gives
+ * the lean back as the body's: the camera stays level and the hips keep their height. */
+static void test_fit_lean_across_from_floor(void **state)
+{
+    (void)state;
+    kire_landmarks lm;
+    make_landmarks(&lm, 90);
+    double a = 10 * M_PI / 180;
+    for (size_t i = 0; i < (size_t)90 * KIRE_POSE_N; i++) {
+        float *w = &lm.world[i * 3], x = w[0], y = w[1];
+        w[0] = (float)(cos(a) * x - sin(a) * y);
+        w[1] = (float)(sin(a) * x + cos(a) * y);
+    }
+    kire_motion m;
+    kire_fit_info info;
+    kire_fit_opts o;
+    kire_fit_opts_default(&o);
+    o.contacts = 0; /* this walker skates: its feet slide with the hips */
+    float *w = fit_joints(&lm, &o, &m, &info);
+    double y0 = w[1], y1 = w[((size_t)60 * KIRE_J_COUNT) * 3 + 1]; /* both knees straight */
+    print_message("rolled landmarks: turned %.1f deg, camera roll %.1f deg, pitch %.1f deg, floor gave back %.1f deg; "
+                  "hips %.3f -> %.3f m\n", info.lean_deg, camera_roll(&info), camera_pitch(&info), info.floor_level_deg, y0, y1);
+    assert_true(fabs(info.lean_deg - 10) < 3);
+    assert_true(fabs(camera_roll(&info)) < 3 && fabs(camera_pitch(&info)) < 3);
+    assert_true(fabs(y1 - y0) < 0.05);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+}
+
 /* Moves the picture of frames a..b-1 by dx pixels (a cut in the video: the camera moved). */
 static void shift_picture(kire_landmarks *lm, int a, int b, float dx)
 {
@@ -658,6 +691,7 @@ int main(void)
         cmocka_unit_test(test_fit_removes_jitter),
         cmocka_unit_test(test_fit_stands_leaning_landmarks_upright),
         cmocka_unit_test(test_fit_camera_tilt_from_floor),
+        cmocka_unit_test(test_fit_lean_across_from_floor),
         cmocka_unit_test(test_fit_keeps_a_kick),
         cmocka_unit_test(test_fit_plants_feet_and_keeps_jumps),
         cmocka_unit_test(test_convert_shared_clips),

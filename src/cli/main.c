@@ -583,13 +583,16 @@ static int cmd_convert(int argc, char **argv)
                      "someone else tracked) at %s%s s: nothing smoothed across", sum.fit.cuts, sum.fit.cuts > 1 ? "s" : "", at,
                      sum.fit.cuts > KIRE_FIT_CUTS_LISTED ? ", …" : "");
         }
+        char roll[48] = ""; /* only when the camera is rolled */
+        double roll_deg = asin(fmax(-1, fmin(1, sum.fit.camera.R[0][1]))) * 180 / M_PI;
+        if (fabs(roll_deg) >= 0.5) snprintf(roll, sizeof roll, ", roll %.1f°", roll_deg);
         if (o.conv.fit.solver == KIRE_FIT_CLIP)
             fprintf(stderr, "kire: whole-clip solve: %d frames with left/right repaired, %d heel-frames planted (both feet), "
-                            "%d missing frames bridged%s%s, turned %.1f° upright (camera pitch %.1f°, %s)%s\n",
+                            "%d missing frames bridged%s%s, turned %.1f° upright (camera pitch %.1f°%s, %s)%s\n",
                     sum.fit.swaps_repaired, sum.fit.contact_frames, sum.fit.gap_frames - sum.fit.held_frames, held, cuts, sum.fit.lean_deg,
-                    asin(fmax(-1, fmin(1, sum.fit.camera.R[2][1]))) * 180 / M_PI,
+                    asin(fmax(-1, fmin(1, sum.fit.camera.R[2][1]))) * 180 / M_PI, roll,
                     sum.fit.floor_level_deg > 0 ? "from the floor under the feet"
-                                                : "the whole turn: no travel in depth to tell it from BlazePose's lean",
+                                                : "the whole turn: no travel to tell it from BlazePose's lean",
                     o.conv.fit.trim ? "" : ", poses held before and after the person");
         if (sum.penetration)
             fprintf(stderr, "kire: penetration: %d frames with a limb in the body or the floor (deepest %.1f cm) -> %d (%.1f cm), "

@@ -516,13 +516,19 @@ static void root_from_contacts(clip *c, const v3 *back, const double *weight, v3
     shift_frames(c, r);
 }
 
-/* Weighted least-squares line Y = b Z + c through points q[0..m) (the
- * floor's height along the depth). */
-static int fit_depth_slope(const v3 *q, const double *w, int m, double bc[2])
+/* Along X (axis 0) or Z (axis 2) of a world point. */
+static double along(v3 p, int axis) { return axis ? p.z : p.x; }
+
+/* Weighted least-squares line Y = b u + c through points q[0..m), u their
+ * X or Z (axis 0 or 2: the floor's height across the picture or along the
+ * depth). */
+static int fit_floor_line(const v3 *q, const double *w, int m, int axis, double bc[2])
 {
     double sw = 0, sz = 0, sy = 0, szz = 0, szy = 0;
-    for (int j = 0; j < m; j++)
-        sw += w[j], sz += w[j] * q[j].z, sy += w[j] * q[j].y, szz += w[j] * q[j].z * q[j].z, szy += w[j] * q[j].z * q[j].y;
+    for (int j = 0; j < m; j++) {
+        double u = along(q[j], axis);
+        sw += w[j], sz += w[j] * u, sy += w[j] * q[j].y, szz += w[j] * u * u, szy += w[j] * u * q[j].y;
+    }
     double det = sw * szz - sz * sz;
     if (sw <= 0 || det < 1e-9 * sw * sw) return 0;
     bc[0] = (sw * szy - sz * sy) / det;
@@ -551,31 +557,44 @@ static int footprints(const clip *c, v3 *q, double *w, int max)
     return m;
 }
 
-/* The camera's pitch (radians, up positive) once the world is turned by th
- * about X: its forward axis in the world, row 2 of R H^T, against the level. */
-static double camera_pitch(const m3 *R, double th)
+/* The floor's normal once turned by th about X (axis 2: the slope along the depth) or Z (axis 0:
+ * across the picture). */
+static v3 floor_normal(double th, int axis)
 {
-    m3 H = turn_matrix(V(0, cos(th), -sin(th)), V(0, 1, 0)), Ht = mt(&H), Rn = mm(R, &Ht);
-    return asin(fmax(-1, fmin(1, Rn.m[2][1])));
+    return axis ? V(0, cos(th), -sin(th)) : V(-sin(th), cos(th), 0);
 }
 
-/* The floor's slope along the depth (dY/dZ) under the footprints, robust:
- * a footprint off the line by more than 5 cm counts less; 0 when the
- * footprints spread less than a metre in depth (or memory is short). */
-static int floor_slope(const clip *c, double *slope)
+/* The camera's pitch (axis 2: its forward axis, row 2 of R H^T) or roll (axis 0: its right axis, row
+ * 0) against the level once the world is turned by th as floor_normal (radians, up positive). */
+static double camera_tilt(const m3 *R, double th, int axis)
+{
+    m3 H = turn_matrix(floor_normal(th, axis), V(0, 1, 0)), Ht = mt(&H), Rn = mm(R, &Ht);
+    return asin(fmax(-1, fmin(1, Rn.m[axis][1])));
+}
+
+/* The floor's slope under the footprints along the depth (axis 2, dY/dZ)
+ * or across the picture (axis 0, dY/dX), robust: a footprint off the line
+ * by more than 5 cm counts less. 0 when the footprints spread less than a
+ * metre that way, or (across) more than half as much along the depth: a
+ * diagonal path cannot tell a slope across from one along (or memory is
+ * short). */
+static int floor_slope(const clip *c, int axis, double *slope)
 {
     int max = c->n / (int)fmax(2, lround(0.5 * c->fps)) + 1, ok = 0;
     v3 *q = malloc((size_t)max * sizeof *q);
-    double *w = malloc((size_t)max * 2 * sizeof *w), bc[2] = {0, 0}, lo = 1e9, hi = -1e9;
+    double *w = malloc((size_t)max * 2 * sizeof *w), bc[2] = {0, 0}, lo = 1e9, hi = -1e9, zlo = 1e9, zhi = -1e9;
     if (q && w) {
         double *w0 = w + max;
         int m = footprints(c, q, w0, max);
-        for (int j = 0; j < m; j++) lo = fmin(lo, q[j].z), hi = fmax(hi, q[j].z), w[j] = w0[j];
-        ok = m >= 4 && hi - lo >= 1.0;
+        for (int j = 0; j < m; j++) {
+            lo = fmin(lo, along(q[j], axis)), hi = fmax(hi, along(q[j], axis)), w[j] = w0[j];
+            zlo = fmin(zlo, q[j].z), zhi = fmax(zhi, q[j].z);
+        }
+        ok = m >= 4 && hi - lo >= 1.0 && (axis || zhi - zlo < 0.5 * (hi - lo));
         for (int pass = 0; ok && pass < 3; pass++) {
-            ok = fit_depth_slope(q, w, m, bc);
+            ok = fit_floor_line(q, w, m, axis, bc);
             for (int j = 0; ok && j < m; j++) {
-                double e = (q[j].y - bc[0] * q[j].z - bc[1]) / 0.05;
+                double e = (q[j].y - bc[0] * along(q[j], axis) - bc[1]) / 0.05;
                 w[j] = w0[j] / (1 + e * e);
             }
         }
@@ -586,35 +605,49 @@ static int floor_slope(const clip *c, double *slope)
     return ok;
 }
 
-/* Stage 4b (world axes). The floor under the footprints: where the person
- * travels in depth (footprints spread over a metre or more), the line of
- * their heights along the depth (robust: a footprint off it by more than
- * 5 cm counts less) shows how much of the upright turn was the body's own
- * lean, not the camera's tilt. The hips' path is turned about the camera
- * onto the level (each frame's pose kept upright, at most 20 degrees) and
- * the camera with it: R = R H^T. Returns the turn given back (degrees). */
-static double level_floor(clip *c, m3 *R)
+/* The turn (radians, as floor_normal) that levels a floor of this slope
+ * along axis 2 (pitch) or 0 (roll), as far as it moves the camera toward
+ * level: the floor can only give back the part of the upright turn that
+ * was the body's lean, so the camera's tilt moves toward level, past it by
+ * at most 3 degrees; 0 for no floor a person walks on (over 25 degrees), a
+ * turn under half a degree or over 20. */
+static double level_turn(const m3 *R, double slope, int axis)
 {
-    double slope;
-    if (!floor_slope(c, &slope)) return 0;
-    /* The floor can only give back the part of the upright turn that was the body's lean: the camera's
-     * pitch is moved toward level, overshooting by at most 3 degrees. */
     double th = atan(slope), margin = 3 * M_PI / 180;
-    if (fabs(th) > 25 * M_PI / 180 || fabs(th) < 1e-6) return 0; /* no floor a person walks on, or level */
-    double p0 = camera_pitch(R, 0), p1 = camera_pitch(R, th), gain = (p1 - p0) / th;
+    if (fabs(th) > 25 * M_PI / 180 || fabs(th) < 1e-6) return 0;
+    double p0 = camera_tilt(R, 0, axis), p1 = camera_tilt(R, th, axis), gain = (p1 - p0) / th;
     double p_lo = p0 < 0 ? p0 : -margin, p_hi = p0 > 0 ? p0 : margin, target = fmax(fmin(p1, p_hi), p_lo);
     th = fabs(gain) > 0.5 ? (target - p0) / gain : 0;
-    if (fabs(th) < 0.5 * M_PI / 180 || fabs(th) > 20 * M_PI / 180) return 0;
-    v3 nrm = V(0, cos(th), -sin(th)), up = V(0, 1, 0);
-    m3 H = turn_matrix(nrm, up), Ht = mt(&H);
-    for (int i = 0; i < c->n; i++) {
-        if (!c->present[i]) continue;
-        v3 h = sub(mid(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]), c->cam);
-        v3 d = sub(mv(&H, h), h);
-        for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(c->P[i * N33 + k], d);
+    return fabs(th) < 0.5 * M_PI / 180 || fabs(th) > 20 * M_PI / 180 ? 0 : th;
+}
+
+/* Stage 4b (world axes). The floor under the footprints: where the person
+ * travels a metre or more in depth, the line of their heights along the
+ * depth (robust: a footprint off it by more than 5 cm counts less) shows
+ * how much of the upright turn was the body's own lean, not the camera's
+ * pitch; where they travel across the picture, the line across it shows
+ * the same of the camera's roll (BlazePose's legs lean back: a pitch seen
+ * from the front, a roll seen from the side). The hips' path is turned
+ * about the camera onto the level (each frame's pose kept upright, at most
+ * 20 degrees each way) and the camera with it: R = R H^T. Returns the turn
+ * given back (degrees, pitch and roll together). */
+static double level_floor(clip *c, m3 *R)
+{
+    double total = 0;
+    for (int axis = 2; axis >= 0; axis -= 2) { /* pitch, then roll */
+        double slope, th;
+        if (!floor_slope(c, axis, &slope) || (th = level_turn(R, slope, axis)) == 0) continue;
+        m3 H = turn_matrix(floor_normal(th, axis), V(0, 1, 0)), Ht = mt(&H);
+        for (int i = 0; i < c->n; i++) {
+            if (!c->present[i]) continue;
+            v3 h = sub(mid(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]), c->cam);
+            v3 d = sub(mv(&H, h), h);
+            for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(c->P[i * N33 + k], d);
+        }
+        *R = mm(R, &Ht);
+        total += fabs(th);
     }
-    *R = mm(R, &Ht);
-    return fabs(th) * 180 / M_PI;
+    return total * 180 / M_PI;
 }
 
 /* Stage 5: contacts, the body moved onto its planted feet, the feet locked

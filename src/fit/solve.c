@@ -7,8 +7,10 @@
  * Stages, in order (each a small function over whole arrays):
  *  1. camera-frame points: the image landmarks and the metric world
  *     landmarks (hip-relative);
- *  2. left/right repair: a limb (or the whole body) whose labels swapped
- *     since the previous frame is swapped back; the world's up as the camera
+ *  2. left/right repair (within each shot: cuts.c finds where the person
+ *     jumps across the picture, and no stage below smooths across a cut):
+ *     a limb (or the whole body) whose labels swapped since the previous
+ *     frame is swapped back; the world's up as the camera
  *     sees it, from the body's mean ankles-to-shoulders direction; each
  *     frame's root from a pinhole fit of the image landmarks against the
  *     world landmarks;
@@ -19,9 +21,10 @@
  *     the camera's rotation in kire_fit_info.camera); the root trajectory and
  *     the hip-relative points smoothed over the whole clip by a banded solve
  *     (smooth.c) whose cutoff rises with the point's speed: holds lose their
- *     tremble, a punch keeps its peak; where the person travels in depth,
- *     the floor under the footprints levels the hips' path and gives the
- *     camera's true pitch (the part of the turn that was BlazePose's lean);
+ *     tremble, a punch keeps its peak; where the person travels in depth
+ *     (or across the picture), the floor under the footprints levels the
+ *     hips' path and gives the camera's true pitch (or roll): the part of
+ *     the turn that was BlazePose's lean;
  *  5. the floor from the feet's lowest points; heel and toe contacts with
  *     hysteresis; planted feet locked where they stand and on the floor,
  *     the correction eased in and out; no foot below the floor.

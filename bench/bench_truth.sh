@@ -2,7 +2,8 @@
 # bench_truth.sh — Kire against ground truth, baselines side by side.
 # Clips: Kire's demo figure rendered from the front and from 35 degrees to the
 # side, playing its built-in motion and the shared mocap (Bandai Namco walk,
-# kick, dance; CMU salsa: travel, turns, real foot contacts), and the rigged
+# kick, dance; CMU salsa: travel, turns, real foot contacts; the walk also
+# from 90 degrees, crossing the picture), and the rigged
 # glTF characters of ../shared/data/characters (Xbot and Soldier walking)
 # rendered by Blender (scripts/render_character.py) from the same two
 # angles; exact joints and camera exported for every frame. For each: the
@@ -52,7 +53,8 @@ if [[ -d ../shared/data/bvh ]]; then
   for spec in "walk:bandai-namco/dataset-1_walk_normal_001:3:4" "kick:bandai-namco/dataset-1_kick_normal_001:0:8" \
               "dance:bandai-namco/dataset-1_dance-short_normal_001:25:8" "salsa:cmu/salsa_60_01:0:8"; do
     IFS=: read -r mn mf ms mlen <<< "$spec"
-    for angle in 0 35; do
+    angles="0 35"; [[ $mn == walk ]] && angles="0 35 90" # the walk also from the side: across the picture
+    for angle in $angles; do
       clip="$CACHE/${mn}_${angle}.mp4"; truth="$CACHE/${mn}_${angle}.json"
       if [[ ! -f "$clip" || ! -f "$truth" ]]; then
         "$KIRE" render-demo -o "$clip" --truth "$truth" --motion "../shared/data/bvh/$mf.bvh" --motion-start "$ms" \

@@ -12,8 +12,6 @@
  */
 #include "fit_internal.h"
 
-#include <stdlib.h>
-
 /* Largest move of the hips between neighbouring frames (torso lengths), and
  * how much more per second of missing frames between them (a person may
  * walk or run on while unseen). */
@@ -45,24 +43,32 @@ static int jumps(const kire_landmarks *lm, int a, int b)
     return move > CUT_MOVE + CUT_MOVE_PER_S * dt || (dt <= CUT_SCALE_S && s / fmin(sa, sb) > CUT_SCALE);
 }
 
+/* The next candidate cut after frame f (cut[] over frames first..), or -1. */
+static int next_candidate(const uint8_t *cut, int first, int last, int f)
+{
+    for (int g = f + 1; g <= last; g++)
+        if (cut[g - first]) return g;
+    return -1;
+}
+
 int kire_fit_find_cuts(const kire_landmarks *lm, int first, int last, uint8_t *cut)
 {
-    int n = last - first + 1, prev = -1, m = 0, kept = 0;
-    int *at = malloc((size_t)(n + 2) * sizeof *at); /* candidate cuts, as frames first.. */
-    for (int i = 0; i < n; i++) cut[i] = 0;
-    if (!at) return 0; /* no cuts found is the solve of a single shot */
-    for (int f = first; f <= last; f++) {
-        if (!lm->present[f]) continue;
-        if (prev >= 0 && jumps(lm, prev, f)) at[m++] = f;
-        prev = f;
+    int prev = -1, kept = 0;
+    for (int f = first; f <= last; f++) { /* candidates: every jump */
+        cut[f - first] = lm->present[f] && prev >= 0 && jumps(lm, prev, f);
+        if (lm->present[f]) prev = f;
     }
-    /* Each candidate needs a shot of MIN_SHOT_S on both sides (to the neighbouring candidates). */
+    /* Each candidate needs a shot of MIN_SHOT_S on both sides (to the neighbouring candidates, kept
+     * or not: a jump out and back is no cut at either end). */
     double min_shot = MIN_SHOT_S - 0.5 / (lm->fps > 0 ? lm->fps : 30);
-    for (int j = 0; j < m; j++) {
-        double before = lm->time[at[j] - 1] - lm->time[j ? at[j - 1] : first];
-        double after = lm->time[j + 1 < m ? at[j + 1] - 1 : last] - lm->time[at[j]];
-        if (before >= min_shot && after >= min_shot) cut[at[j] - first] = 1, kept++;
+    int before = first; /* the previous candidate (or the first frame) */
+    for (int f = next_candidate(cut, first, last, first - 1); f >= 0;) {
+        int after = next_candidate(cut, first, last, f);
+        int keep = lm->time[f - 1] - lm->time[before] >= min_shot &&
+                   lm->time[after >= 0 ? after - 1 : last] - lm->time[f] >= min_shot;
+        cut[f - first] = (uint8_t)keep;
+        kept += keep;
+        before = f, f = after;
     }
-    free(at);
     return kept;
 }

@@ -8,9 +8,10 @@
 # rendered by Blender (scripts/render_character.py) from the same two
 # angles; exact joints and camera exported for every frame. For each: the
 # raw BlazePose world landmarks (what a plain MediaPipe-to-BVH script gives),
-# Kire's per-frame fit (--per-frame, Kire 0.1), Kire's whole-clip solve with
-# each model size, both from landmarks detected on every frame (--static),
-# and with emphasis. Prints a Markdown table and writes bench-truth.json.
+# Kire's per-frame fit (--per-frame with one look a frame, Kire 0.1), Kire's
+# whole-clip solve with each model size (two looks a frame, the default), with
+# one look (--second-look once), from landmarks detected on every frame
+# (--static), and with emphasis. Prints a Markdown table and writes bench-truth.json.
 # usage: bench/bench_truth.sh [BUILD] [OUT.json]
 # KIRE_BENCH_METHODS=REGEX keeps only the methods whose label matches (and
 # skips the real clips), e.g. 'emphasis|solve \(full\)' for a change to emphasis.
@@ -105,8 +106,9 @@ method() { # name label kind(bvh|landmarks) options...
 for entry in "${clips[@]}"; do
   IFS='|' read -r name clip truth <<< "$entry"
   method "$name" "raw world landmarks (full)" landmarks
-  method "$name" "Kire per-frame fit (--per-frame)" bvh --per-frame
+  method "$name" "Kire per-frame fit (--per-frame)" bvh --per-frame --second-look once
   for m in lite full heavy; do method "$name" "Kire whole-clip solve ($m)" bvh --model $m; done
+  method "$name" "Kire whole-clip solve, one look (--second-look once)" bvh --second-look once
   method "$name" "raw landmarks, detect every frame (--static)" landmarks --static
   method "$name" "Kire whole-clip solve, --static" bvh --static
   method "$name" "Kire whole-clip solve + emphasis 1" bvh --emphasis 1
@@ -121,7 +123,7 @@ for v in ../shared/data/videos/*.mp4 ../shared/data/videos/*.avi; do
   [[ -f "$v" && -z "${KIRE_BENCH_METHODS:-}" ]] || continue
   "$KIRE" landmarks "$v" -o "$T/r.json" --force -q || continue
   msg=$("$KIRE" convert "$v" -o "$T/r.bvh" --force 2>&1 | grep reprojection) || continue
-  msgp=$("$KIRE" convert "$v" -o "$T/p.bvh" --per-frame --force 2>&1 | grep reprojection) || continue
+  msgp=$("$KIRE" convert "$v" -o "$T/p.bvh" --per-frame --second-look once --force 2>&1 | grep reprojection) || continue
   rp=$(echo "$msg" | sed -n 's/.*reprojection \([0-9.]*\) px.*/\1/p'); rpp=$(echo "$msgp" | sed -n 's/.*reprojection \([0-9.]*\) px.*/\1/p')
   a=$("$KIRE" score --landmarks "$T/r.json"); b=$("$KIRE" score --bvh "$T/r.bvh"); p=$("$KIRE" score --bvh "$T/p.bvh")
   g() { echo "$1" | sed -n "s/.*\"$2\": \([-0-9.na]*\).*/\1/p"; }

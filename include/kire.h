@@ -290,7 +290,18 @@ typedef struct kire_pose_opts {
     int smooth_segmentation;       /* default 1 */
     int threads;                   /* 0 = all CPUs this process may run on */
     kire_nn_backend backend;       /* default AUTO */
+    int second_look;               /* KIRE_POSE_LOOK_*: the landmark model run a second time each frame and the
+                                      two estimates averaged (default KIRE_POSE_LOOK_ONCE, MediaPipe's) */
 } kire_pose_opts;
+
+/* kire_pose_opts.second_look values. Two looks disagree most where the
+ * model is unsure (legs crossing, a side view): their mean trembles less
+ * and swaps left and right less often, for 1.3-1.8x the tracking time. */
+enum {
+    KIRE_POSE_LOOK_ONCE = 0,     /* one run a frame */
+    KIRE_POSE_LOOK_MIRROR = 1,   /* again on the crop mirrored left to right (labels mirrored back) */
+    KIRE_POSE_LOOK_DETECTOR = 2  /* again on the person detector's crop of the same person */
+};
 
 /* Fills o with the defaults above. */
 KIRE_API void kire_pose_opts_default(kire_pose_opts *o);
@@ -1056,7 +1067,7 @@ typedef struct kire_convert_opts {
                                     control points with fitted Bezier curves) */
 } kire_convert_opts;
 
-/* Fills o with the defaults (full model, whole-clip solve, emphasis 1, BVH in cm). */
+/* Fills o with the defaults (full model with the detector's second look, whole-clip solve, emphasis 1, BVH in cm). */
 KIRE_API void kire_convert_opts_default(kire_convert_opts *o);
 
 /* A kire_convert_opts on the heap, filled with the defaults: for callers

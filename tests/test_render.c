@@ -2,7 +2,7 @@
  * test_render.c — the built-in demo clip: its ground truth agrees with its
  * pixels (true joints projected with the exported camera land on the
  * figure), and BlazePose tracks the rendered figure (every frame, small 2D
- * error against the true joints, no left/right swap).
+ * error against the true joints, no left/right swap), with one look or two.
  */
 #include "test_util.h"
 
@@ -81,13 +81,16 @@ static void test_truth_lands_on_figure(void **state)
     kire_json_free(t);
 }
 
-static void test_pose_tracks_rendered_figure(void **state)
+/* Tracks the demo clip with one look or two (kire_pose_opts.second_look):
+ * mean limb-joint error (px) against the truth's pixels, frames whose left
+ * shoulder lies nearer the true right one; the landmarks in *lm (freed by the caller). */
+static void track_figure(int look, double *err_px, int *swaps_out, kire_landmarks *out)
 {
-    (void)state;
     kire_landmarks lm;
     memset(&lm, 0, sizeof lm);
     kire_track_opts o;
     kire_track_opts_default(&o);
+    o.pose.second_look = look;
     kire_track_summary s;
     kire_error err;
     if (kire_track_video(video, &o, &lm, &s, &err)) fail_msg("%s", err.msg);
@@ -116,11 +119,49 @@ static void test_pose_tracks_rendered_figure(void **state)
         double dl = fabs(ls[0] - kire_json_num(kire_json_at(tl, 0), 0)), dr = fabs(ls[0] - kire_json_num(kire_json_at(tr, 0), 0));
         swaps += dl > dr;
     }
-    print_message("rendered figure: mean limb-joint error %.1f px, %d left/right swaps\n", sum / n, swaps);
-    assert_true(sum / n < 15.0);
-    assert_int_equal(swaps, 0);
+    *err_px = sum / n, *swaps_out = swaps;
     kire_json_free(t);
-    kire_landmarks_free(&lm);
+    if (out) *out = lm;
+    else kire_landmarks_free(&lm);
+}
+
+static void test_pose_tracks_rendered_figure(void **state)
+{
+    (void)state;
+    double e;
+    int swaps;
+    track_figure(KIRE_POSE_LOOK_ONCE, &e, &swaps, NULL);
+    print_message("rendered figure: mean limb-joint error %.1f px, %d left/right swaps\n", e, swaps);
+    assert_true(e < 15.0);
+    assert_int_equal(swaps, 0);
+}
+
+/* A second look, on the mirrored crop or the detector's: the same person,
+ * labels mirrored back (a wrong mirror would put every left on the right),
+ * within 1.5 px of one look on this clean render, and not one look again
+ * (the two estimates differ, so their mean moves the points). */
+static void test_second_look_agrees(void **state)
+{
+    (void)state;
+    double e1;
+    int s1;
+    kire_landmarks one, two;
+    track_figure(KIRE_POSE_LOOK_ONCE, &e1, &s1, &one);
+    for (int look = KIRE_POSE_LOOK_MIRROR; look <= KIRE_POSE_LOOK_DETECTOR; look++) {
+        double e, moved = 0;
+        int swaps;
+        track_figure(look, &e, &swaps, &two);
+        for (size_t i = 0; i < (size_t)one.n_frames * KIRE_POSE_N; i++)
+            moved += hypot(one.image[i * 5] - two.image[i * 5], one.image[i * 5 + 1] - two.image[i * 5 + 1]);
+        moved /= (double)one.n_frames * KIRE_POSE_N;
+        print_message("second look %s: mean limb-joint error %.1f px (one look %.1f), %d swaps, points moved %.2f px\n",
+                      look == KIRE_POSE_LOOK_MIRROR ? "mirror" : "detector", e, e1, swaps, moved);
+        assert_int_equal(swaps, 0);
+        assert_true(e < e1 + 1.5);
+        assert_true(moved > 0.1);
+        kire_landmarks_free(&two);
+    }
+    kire_landmarks_free(&one);
 }
 
 static int teardown(void **state)
@@ -136,6 +177,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_truth_lands_on_figure),
         cmocka_unit_test(test_pose_tracks_rendered_figure),
+        cmocka_unit_test(test_second_look_agrees),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -18,6 +18,8 @@ void kire_convert_opts_default(kire_convert_opts *o)
 {
     memset(o, 0, sizeof *o);
     kire_track_opts_default(&o->track);
+    /* Two looks a frame (the tracker's crop and the detector's): steadier, fewer swaps (README, "Two looks"). */
+    o->track.pose.second_look = KIRE_POSE_LOOK_DETECTOR;
     kire_fit_opts_default(&o->fit);
     kire_emphasis_opts_default(&o->emphasis);
     o->bvh_unit = 0.01;

@@ -48,6 +48,7 @@ typedef struct entry {
 
 static const choice models[] = {{"lite", KIRE_POSE_LITE}, {"full", KIRE_POSE_FULL}, {"heavy", KIRE_POSE_HEAVY}, {NULL, 0}};
 static const choice backends[] = {{"auto", KIRE_NN_AUTO}, {"xnnpack", KIRE_NN_XNNPACK}, {"reference", KIRE_NN_REFERENCE}, {NULL, 0}};
+static const choice looks[] = {{"once", KIRE_POSE_LOOK_ONCE}, {"mirror", KIRE_POSE_LOOK_MIRROR}, {"detector", KIRE_POSE_LOOK_DETECTOR}, {NULL, 0}};
 static const choice formats[] = {{"bvh", KIRE_FORMAT_BVH}, {"vmd", KIRE_FORMAT_VMD}, {NULL, 0}};
 static const choice keys[] = {{"every", KIRE_VMD_KEYS_EVERY_FRAME}, {"blocks", KIRE_VMD_KEYS_BLOCKS}, {NULL, 0}};
 static const choice estimators[] = {{"blazepose", KIRE_ESTIMATOR_BLAZEPOSE}, {"silhouette", KIRE_ESTIMATOR_SILHOUETTE}, {NULL, 0}};
@@ -73,6 +74,8 @@ static const entry table[] = {
     {{"threads", "N", G_TRACK, "at most N CPU threads for inference"}, .kind = K_INT, .off = OFF(track.pose.threads), .lo = 1, .hi = 256,
      .range_msg = "needs a whole number 1..256"},
     {{"backend", "auto|xnnpack|reference", G_TRACK, "inference kernels"}, .kind = K_CHOICE, .off = OFF(track.pose.backend), .choices = backends},
+    {{"second-look", "once|mirror|detector", G_TRACK, "run the landmark model again on the mirrored or the detector's crop and average"},
+     .kind = K_CHOICE, .off = OFF(track.pose.second_look), .choices = looks},
     {{"static", NULL, G_TRACK, "detect on every frame, no tracking or smoothing"}, .kind = K_SWITCH, .off = OFF(track.pose.static_image_mode), .lo = 1},
     {{"estimator", "blazepose|silhouette", G_TRACK, "feature points from BlazePose, or the seed's silhouette method"}, .kind = K_CHOICE,
      .off = OFF(track.estimator), .choices = estimators},

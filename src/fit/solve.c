@@ -46,6 +46,9 @@
  * head's: BlazePose's legs tremble most, and a foot that trembles cannot be
  * seen to stand still (the contacts); a kick keeps its peak speed. */
 #define LEG_MAX_SHARE (2.0 / 3.0)
+/* Spread of the footprints (m) from which the floor's slope is trusted at all, and wholly. */
+#define FLOOR_SPREAD_MIN 0.5
+#define FLOOR_SPREAD_FULL 1.0
 /* Height (m over the floor) at which a planted heel or toe is let go. */
 #define CONTACT_H_OFF 0.18
 
@@ -577,15 +580,18 @@ static double camera_tilt(const m3 *R, double th, int axis)
 
 /* The floor's slope under the footprints along the depth (axis 2, dY/dZ)
  * or across the picture (axis 0, dY/dX), robust: a footprint off the line
- * by more than 5 cm counts less. 0 when the footprints spread less than a
- * metre that way, or (across) more than half as much along the depth: a
- * diagonal path cannot tell a slope across from one along (or memory is
+ * by more than 5 cm counts less. Footprints spread over FLOOR_SPREAD_FULL
+ * or more that way give the whole slope; over less, it is trusted less, down
+ * to none at FLOOR_SPREAD_MIN (a monocular depth wanders by tens of
+ * centimetres: no cliff where the spread crosses one value). 0 also where
+ * (across) the footprints spread more than half as much along the depth:
+ * a diagonal path cannot tell a slope across from one along (or memory is
  * short). */
 static int floor_slope(const clip *c, int axis, double *slope)
 {
     int max = c->n / (int)fmax(2, lround(0.5 * c->fps)) + 1, ok = 0;
     v3 *q = malloc((size_t)max * sizeof *q);
-    double *w = malloc((size_t)max * 2 * sizeof *w), bc[2] = {0, 0}, lo = 1e9, hi = -1e9, zlo = 1e9, zhi = -1e9;
+    double *w = malloc((size_t)max * 2 * sizeof *w), bc[2] = {0, 0}, lo = 1e9, hi = -1e9, zlo = 1e9, zhi = -1e9, trust = 0;
     if (q && w) {
         double *w0 = w + max;
         int m = footprints(c, q, w0, max);
@@ -593,7 +599,8 @@ static int floor_slope(const clip *c, int axis, double *slope)
             lo = fmin(lo, along(q[j], axis)), hi = fmax(hi, along(q[j], axis)), w[j] = w0[j];
             zlo = fmin(zlo, q[j].z), zhi = fmax(zhi, q[j].z);
         }
-        ok = m >= 4 && hi - lo >= 1.0 && (axis || zhi - zlo < 0.5 * (hi - lo));
+        ok = m >= 4 && hi - lo >= FLOOR_SPREAD_MIN && (axis || zhi - zlo < 0.5 * (hi - lo));
+        trust = clamp01((hi - lo - FLOOR_SPREAD_MIN) / (FLOOR_SPREAD_FULL - FLOOR_SPREAD_MIN));
         for (int pass = 0; ok && pass < 3; pass++) {
             ok = fit_floor_line(q, w, m, axis, bc);
             for (int j = 0; ok && j < m; j++) {
@@ -604,7 +611,7 @@ static int floor_slope(const clip *c, int axis, double *slope)
     }
     free(q);
     free(w);
-    *slope = bc[0];
+    *slope = bc[0] * trust;
     return ok;
 }
 

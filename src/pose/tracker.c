@@ -2,7 +2,9 @@
  * tracker.c — the per-frame control flow of MediaPipe's legacy pose graph:
  * detect (first frame / after a loss) or track from the previous frame's
  * smoothed auxiliary landmarks, run the landmark model, decode and refine,
- * project to the image, smooth, and derive the next frame's ROI.
+ * project to the image, smooth, and derive the next frame's ROI. With a
+ * second look (not MediaPipe's), the landmark model runs twice a frame, on
+ * the mirrored crop or on the detector's, and the two estimates are averaged.
  */
 #include "pose_internal.h"
 
@@ -179,7 +181,7 @@ static kire_status detect(kire_pose *p, const kire_image *img, int *found, kire_
     double t0 = (kire_clock_seconds() * 1e3);
     pose_crop(img, &whole, POSE_DET_SIZE, KIRE_BORDER_ZERO, 2.0f / 255.0f, -1.0f, p->scratch, kire_nn_input(p->det, 0));
     kire_status st = kire_nn_run(p->det, err);
-    p->t_det_ms = (kire_clock_seconds() * 1e3) - t0;
+    p->t_det_ms += (kire_clock_seconds() * 1e3) - t0;
     if (st) return st;
     /* MediaPipe takes the best cluster. Kire does too, except shortly after losing
      * someone: then the detection nearest where they were, so that with several
@@ -280,6 +282,128 @@ static kire_status segmentation(kire_pose *p, const kire_image *img, const kire_
     return KIRE_OK;
 }
 
+/* Runs the landmark model on roi's square crop; its pose flag in *flag. */
+static kire_status run_landmarks(kire_pose *p, const kire_image *img, const kire_rect *roi, float *flag, kire_error *err)
+{
+    kire_rect crop = *roi;
+    float pad[4];
+    pose_pad_roi(&crop, pad);
+    double t0 = (kire_clock_seconds() * 1e3);
+    pose_crop(img, &crop, POSE_LM_SIZE, KIRE_BORDER_REPLICATE, 1.0f / 255.0f, 0.0f, p->scratch, kire_nn_input(p->lm, 0));
+    kire_status st = kire_nn_run(p->lm, err);
+    p->t_lm_ms += (kire_clock_seconds() * 1e3) - t0;
+    *flag = st ? 0 : kire_nn_output(p->lm, p->out_flag)[0];
+    return st;
+}
+
+/* The landmark whose mirror image landmark k is (left <-> right; the
+ * nose and the aux points are their own). */
+static int mirror_of(int k)
+{
+    if (k == 0 || k >= KIRE_POSE_N) return k;
+    if (k <= 6) return k <= 3 ? k + 3 : k - 3;
+    return k % 2 ? k + 1 : k - 1;
+}
+
+/* One run's estimate in the frame: image-normalised x, y, z, visibility,
+ * presence; world landmarks rotated by the ROI angle (metres). */
+typedef struct look {
+    float lm[POSE_LM_ALL][5];
+    float world[KIRE_POSE_N][3];
+} look;
+
+/* Decodes the landmark model's outputs for roi; mirrored: the crop was
+ * mirrored left to right before the run (x and the labels are mirrored back). */
+static void decode_look(const kire_pose *p, const kire_rect *roi, int mirrored, float W, float H, look *o)
+{
+    kire_rect crop = *roi;
+    float pad[4];
+    pose_pad_roi(&crop, pad);
+    const float *raw = kire_nn_output(p->lm, p->out_lm), *heat = kire_nn_output(p->lm, p->out_heat);
+    const float *wraw = kire_nn_output(p->lm, p->out_world);
+    float c = cosf(roi->angle), s = sinf(roi->angle);
+    float sxp = 1.0f - pad[0] - pad[2], syp = 1.0f - pad[1] - pad[3];
+    for (int k = 0; k < POSE_LM_ALL; k++) {
+        int src = mirrored ? mirror_of(k) : k;
+        const float *r = raw + 5 * src;
+        float x = r[0] / POSE_LM_SIZE, y = r[1] / POSE_LM_SIZE, z = r[2] / POSE_LM_SIZE;
+        refine(heat, src, &x, &y);
+        if (mirrored) x = 1.0f - x;
+        x = (x - pad[0]) / sxp;
+        y = (y - pad[1]) / syp;
+        z = z / sxp;
+        float dx = x - 0.5f, dy = y - 0.5f;
+        /* Projection with the (normalised) ROI: the ROI is square in pixels. */
+        o->lm[k][0] = (c * dx - s * dy) * (roi->w / W) + roi->cx / W;
+        o->lm[k][1] = (s * dx + c * dy) * (roi->h / H) + roi->cy / H;
+        o->lm[k][2] = z * (roi->w / W);
+        o->lm[k][3] = sigmoid(r[3]);
+        o->lm[k][4] = sigmoid(r[4]);
+        if (k >= KIRE_POSE_N) continue;
+        float wx = wraw[3 * src] * (mirrored ? -1.0f : 1.0f), wy = wraw[3 * src + 1];
+        o->world[k][0] = c * wx - s * wy;
+        o->world[k][1] = s * wx + c * wy;
+        o->world[k][2] = wraw[3 * src + 2];
+    }
+}
+
+/* Mirrors the landmark model's input crop left to right, in place. */
+static void mirror_input(kire_pose *p)
+{
+    float *t = kire_nn_input(p->lm, 0);
+    for (int r = 0; r < POSE_LM_SIZE; r++)
+        for (int c = 0; c < POSE_LM_SIZE / 2; c++)
+            for (int ch = 0; ch < 3; ch++) {
+                float *u = &t[((size_t)r * POSE_LM_SIZE + c) * 3 + ch];
+                float *v = &t[((size_t)r * POSE_LM_SIZE + (POSE_LM_SIZE - 1 - c)) * 3 + ch];
+                float tmp = *u;
+                *u = *v, *v = tmp;
+            }
+}
+
+/* The second look (kire_pose_opts.second_look): the landmark model run
+ * again on the mirrored crop, or on the detector's crop where the detector
+ * finds the same person (centre within a quarter of the crop, size within
+ * 0.7-1.4x) and the tracker's crop was not the detector's already. *have: 0
+ * where there is none this frame. */
+static kire_status second_look(kire_pose *p, const kire_image *img, const kire_rect *roi, int tracked, float W, float H,
+                               look *b, int *have, kire_error *err)
+{
+    *have = 0;
+    float flag;
+    kire_status st;
+    if (p->opts.second_look == KIRE_POSE_LOOK_MIRROR) {
+        mirror_input(p);
+        double t0 = (kire_clock_seconds() * 1e3);
+        st = kire_nn_run(p->lm, err);
+        p->t_lm_ms += (kire_clock_seconds() * 1e3) - t0;
+        if (st) return st;
+        flag = kire_nn_output(p->lm, p->out_flag)[0];
+        if (flag > p->opts.min_tracking_confidence) decode_look(p, roi, 1, W, H, b), *have = 1;
+        return KIRE_OK;
+    }
+    if (p->opts.second_look != KIRE_POSE_LOOK_DETECTOR || !tracked) return KIRE_OK;
+    int found;
+    kire_rect d;
+    if ((st = detect(p, img, &found, &d, err)) || !found) return st;
+    double ratio = d.w / roi->w;
+    if (hypot(d.cx - roi->cx, d.cy - roi->cy) > 0.25 * roi->w || ratio < 0.7 || ratio > 1.4) return KIRE_OK;
+    if ((st = run_landmarks(p, img, &d, &flag, err))) return st;
+    if (flag > p->opts.min_tracking_confidence) decode_look(p, &d, 0, W, H, b), *have = 1;
+    return KIRE_OK;
+}
+
+/* a = the mean of two looks (visibility and presence: the lower). */
+static void average_looks(look *a, const look *b)
+{
+    for (int k = 0; k < POSE_LM_ALL; k++) {
+        for (int c = 0; c < 3; c++) a->lm[k][c] = 0.5f * (a->lm[k][c] + b->lm[k][c]);
+        for (int c = 3; c < 5; c++) a->lm[k][c] = fminf(a->lm[k][c], b->lm[k][c]);
+        if (k < KIRE_POSE_N)
+            for (int c = 0; c < 3; c++) a->world[k][c] = 0.5f * (a->world[k][c] + b->world[k][c]);
+    }
+}
+
 static void lost(kire_pose *p)
 {
     /* Image and aux coordinate filters reset on an empty frame; world and
@@ -314,41 +438,23 @@ kire_status kire_pose_process(kire_pose *p, const kire_image *img, double t, kir
         }
     }
     /* Landmark model on the rotated square crop, range [0, 1], border replicate. */
-    kire_rect crop = roi;
-    float pad[4];
-    pose_pad_roi(&crop, pad);
-    double t0 = (kire_clock_seconds() * 1e3);
-    pose_crop(img, &crop, POSE_LM_SIZE, KIRE_BORDER_REPLICATE, 1.0f / 255.0f, 0.0f, p->scratch, kire_nn_input(p->lm, 0));
-    st = kire_nn_run(p->lm, err);
-    p->t_lm_ms = (kire_clock_seconds() * 1e3) - t0;
-    if (st) return st;
-    float flag = kire_nn_output(p->lm, p->out_flag)[0];
+    float flag;
+    if ((st = run_landmarks(p, img, &roi, &flag, err))) return st;
     out->score = flag;
     out->roi = roi;
     if (!(flag > p->opts.min_tracking_confidence)) {
         lost(p);
         return KIRE_OK;
     }
-    const float *raw = kire_nn_output(p->lm, p->out_lm), *heat = kire_nn_output(p->lm, p->out_heat);
-    const float *wraw = kire_nn_output(p->lm, p->out_world);
-    float lm[POSE_LM_ALL][5]; /* image-normalised x, y, z, visibility, presence */
-    float c = cosf(roi.angle), s = sinf(roi.angle);
-    float sxp = 1.0f - pad[0] - pad[2], syp = 1.0f - pad[1] - pad[3];
-    for (int k = 0; k < POSE_LM_ALL; k++) {
-        const float *r = raw + 5 * k;
-        float x = r[0] / POSE_LM_SIZE, y = r[1] / POSE_LM_SIZE, z = r[2] / POSE_LM_SIZE;
-        refine(heat, k, &x, &y);
-        x = (x - pad[0]) / sxp;
-        y = (y - pad[1]) / syp;
-        z = z / sxp;
-        float dx = x - 0.5f, dy = y - 0.5f;
-        /* Projection with the (normalised) ROI: the ROI is square in pixels. */
-        lm[k][0] = (c * dx - s * dy) * (roi.w / W) + roi.cx / W;
-        lm[k][1] = (s * dx + c * dy) * (roi.h / H) + roi.cy / H;
-        lm[k][2] = z * (roi.w / W);
-        lm[k][3] = sigmoid(r[3]);
-        lm[k][4] = sigmoid(r[4]);
-    }
+    look one, two;
+    decode_look(p, &roi, 0, W, H, &one);
+    /* The mask from this run's outputs, before a second look overwrites them. */
+    if (p->opts.enable_segmentation && (st = segmentation(p, img, &roi, kire_nn_output(p->lm, p->out_seg), err))) return st;
+    int have_two = 0;
+    if ((st = second_look(p, img, &roi, use_prev, W, H, &two, &have_two, err))) return st;
+    if (p->opts.second_look == KIRE_POSE_LOOK_DETECTOR && use_prev) out->detector_ran = 1;
+    if (have_two) average_looks(&one, &two);
+    float (*lm)[5] = one.lm; /* image-normalised x, y, z, visibility, presence */
     /* Object scale for the filters: the un-scaled alignment rect of the raw aux landmarks. */
     float ax = (lm[34][0] - lm[33][0]) * W, ay = (lm[34][1] - lm[33][1]) * H;
     float object_scale = 2.0f * sqrtf(ax * ax + ay * ay);
@@ -371,9 +477,8 @@ kire_status kire_pose_process(kire_pose *p, const kire_image *img, double t, kir
         out->image[k][2] = pz;
         out->image[k][3] = vis;
         out->image[k][4] = lm[k][4];
-        /* World landmarks rotated by the ROI angle about the camera axis. */
-        float wx = wraw[3 * k], wy = wraw[3 * k + 1], wz = wraw[3 * k + 2];
-        float rx = c * wx - s * wy, ry = s * wx + c * wy;
+        /* World landmarks (rotated by the ROI angle about the camera axis). */
+        float rx = one.world[k][0], ry = one.world[k][1], wz = one.world[k][2];
         if (smooth) {
             rx = (float)pose_one_euro_apply(&p->f_world[3 * k], tt, 1.0, rx);
             ry = (float)pose_one_euro_apply(&p->f_world[3 * k + 1], tt, 1.0, ry);
@@ -402,11 +507,7 @@ kire_status kire_pose_process(kire_pose *p, const kire_image *img, double t, kir
     p->have_last_seen = 1;
     p->last_seen = roi;
     p->last_seen_t = t;
-    if (p->opts.enable_segmentation) {
-        st = segmentation(p, img, &roi, kire_nn_output(p->lm, p->out_seg), err);
-        if (st) return st;
-        out->mask = p->mask;
-    }
+    if (p->opts.enable_segmentation) out->mask = p->mask;
     out->present = 1;
     return KIRE_OK;
 }

@@ -610,6 +610,46 @@ static double slide(const float *w, int j, int a, int b)
     return s / (b - a);
 }
 
+/* A walk toward the camera as BlazePose sees it: its depth does not see
+ * the stride (in the world landmarks both feet move with the hips), but
+ * the picture does. With the left foot standing still in the picture, it
+ * is planted; with it swinging toward the camera (moving in the picture at
+ * twice the body's rate, slowly: 0.3 body heights a second, while the right
+ * foot stands still in it), it must not be locked. */
+static double left_ankle_toward_camera(int swing)
+{
+    kire_landmarks lm;
+    g_walk = 0, g_depth = 1.2;
+    make_landmarks(&lm, 60);
+    g_walk = 0.5, g_depth = 0;
+    const int a = 15, b = 45;
+    for (int f = a; f < b; f++)
+        for (int k = 27; k <= 32; k++) {
+            float *p = &lm.image[((size_t)f * KIRE_POSE_N + k) * 5];
+            const float *p0 = &lm.image[((size_t)a * KIRE_POSE_N + k) * 5];
+            int moves = swing && k % 2; /* the left foot: 27, 29, 31 */
+            for (int c = 0; c < 2; c++) p[c] = moves ? p0[c] + 2 * (p[c] - p0[c]) : p0[c];
+        }
+    kire_motion m;
+    kire_fit_info fi;
+    float *w = fit_joints(&lm, NULL, &m, &fi);
+    double s = slide(w, KIRE_J_LFOOT, a + 5, b - 5);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+    return s;
+}
+
+static void test_fit_swinging_foot_toward_camera(void **state)
+{
+    (void)state;
+    double planted = left_ankle_toward_camera(0), swinging = left_ankle_toward_camera(1);
+    print_message("walk toward the camera: left ankle standing still in the picture %.1f mm/frame, swinging %.1f mm/frame\n",
+                  1000 * planted, 1000 * swinging);
+    assert_true(planted < 0.005);
+    assert_true(swinging > 0.02);
+}
+
 static void test_fit_plants_feet_and_keeps_jumps(void **state)
 {
     (void)state;
@@ -694,6 +734,7 @@ int main(void)
         cmocka_unit_test(test_fit_lean_across_from_floor),
         cmocka_unit_test(test_fit_keeps_a_kick),
         cmocka_unit_test(test_fit_plants_feet_and_keeps_jumps),
+        cmocka_unit_test(test_fit_swinging_foot_toward_camera),
         cmocka_unit_test(test_convert_shared_clips),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);

@@ -425,6 +425,8 @@ static int parse_args(int argc, char **argv, cli_opts *o)
     o->bit = command_bit(argv[1]);
     kire_convert_opts_default(&o->conv);
     if (o->bit == C_EMPHASIZE) o->conv.bvh_unit = 0; /* emphasize writes the input's units unless told */
+    /* landmarks writes MediaPipe's own estimate unless told (--second-look): one look a frame. */
+    if (o->bit == C_LANDMARKS) o->conv.track.pose.second_look = KIRE_POSE_LOOK_ONCE;
     kire_demo_clip_opts_default(&o->demo);
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];

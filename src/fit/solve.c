@@ -46,6 +46,11 @@
  * head's: BlazePose's legs tremble most, and a foot that trembles cannot be
  * seen to stand still (the contacts); a kick keeps its peak speed. */
 #define LEG_MAX_SHARE (2.0 / 3.0)
+/* A foot moving in the picture this many times faster than the other, and faster than SWING_ON
+ * (body heights a second; SWING_OFF to let a planted one go), is swinging (detect_contact). */
+#define SWING_RATIO 2.5
+#define SWING_ON 0.2
+#define SWING_OFF 0.4
 /* Spread of the footprints (m) from which the floor's slope is trusted at all, and wholly. */
 #define FLOOR_SPREAD_MIN 0.5
 #define FLOOR_SPREAD_FULL 1.0
@@ -259,12 +264,12 @@ static void pull_to_rays(clip *c, double focal, double cx, double cy, double wei
 }
 
 /* Per-sample lambda from a speed (m/s): cutoff from lo_hz at rest to hi_hz at v_ref and beyond. */
-static void adaptive_lambda(const double *speed, int n, const kire_fit_opts *o, double fps, double *lambda)
+static void adaptive_lambda(const double *speed, int n, const kire_fit_opts *o, double fast_hz, double fps, double *lambda)
 {
     for (int i = 0; i < n; i++) {
-        double a = speed[i] / o->smooth_speed;
-        a = a > 1 ? 1 : a;
-        lambda[i] = kire_smooth_lambda(o->smooth_min_hz + a * (o->smooth_max_hz - o->smooth_min_hz), fps);
+        double a = speed[i] / o->smooth_speed, hz = o->smooth_min_hz + fmin(a, 1) * (o->smooth_max_hz - o->smooth_min_hz);
+        if (a > 1) hz += fmin(a - 1, 1) * (fast_hz - o->smooth_max_hz);
+        lambda[i] = kire_smooth_lambda(hz, fps);
     }
 }
 
@@ -280,7 +285,8 @@ static void track_speed(double *const x[3], int n, double fps, double *speed)
 
 /* Smooths a 3-D track (n samples, stride in v3s) in place: a first pass at
  * the highest cutoff gives the speed, the second uses the adaptive cutoff. */
-static void smooth_track(const clip *c, v3 *track, size_t stride, const double *w, const kire_fit_opts *o, double *buf)
+static void smooth_track(const clip *c, v3 *track, size_t stride, const double *w, const kire_fit_opts *o, double fast_hz,
+                         double *buf)
 {
     int n = c->n;
     double fps = c->fps;
@@ -296,7 +302,7 @@ static void smooth_track(const clip *c, v3 *track, size_t stride, const double *
     break_at_cuts(c, lambda);
     kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0.05, 0, 2, x, work);
     track_speed(x, n, fps, speed);
-    adaptive_lambda(speed, n, o, fps, lambda);
+    adaptive_lambda(speed, n, o, fast_hz, fps, lambda);
     break_at_cuts(c, lambda);
     kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0.05, o->accel_knee / (fps * fps), 3, x, work);
     for (int i = 0; i < n; i++) track[i * stride] = V(x[0][i], x[1][i], x[2][i]);
@@ -315,7 +321,7 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
     kire_fit_opts ro = *o; /* the body's centre moves smoothly: at most 3 Hz, however fast */
     ro.smooth_max_hz = fmin(o->smooth_max_hz, ROOT_MAX_HZ);
     ro.smooth_min_hz = fmin(o->smooth_min_hz, ro.smooth_max_hz);
-    smooth_track(c, root, 1, w, &ro, buf);
+    smooth_track(c, root, 1, w, &ro, ro.smooth_max_hz, buf);
     kire_fit_opts lo = *o;
     lo.smooth_max_hz = LEG_MAX_SHARE * o->smooth_max_hz;
     lo.smooth_min_hz = fmin(o->smooth_min_hz, lo.smooth_max_hz);
@@ -324,7 +330,7 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
             rel[i] = sub(c->P[i * N33 + k], hip[i]);
             w[i] = c->present[i] ? 0.2 + 0.8 * c->vis[i * N33 + k] : 0;
         }
-        smooth_track(c, rel, 1, w, k >= KIRE_LM_LEFT_KNEE ? &lo : o, buf);
+        smooth_track(c, rel, 1, w, k >= KIRE_LM_LEFT_KNEE ? &lo : o, o->smooth_max_hz, buf);
         for (int i = 0; i < n; i++) c->P[i * N33 + k] = rel[i];
     }
     for (int i = 0; i < n; i++)
@@ -405,22 +411,39 @@ static double body_pixels(const clip *c, double *buf)
     return fmax(3.3 * buf[m / 2], 10);
 }
 
+/* A point's image speed for telling a swing (body heights a second): the
+ * lowest over this frame and the next two, so a foot that is landing (about
+ * to stand still) is not taken for one swinging. */
+static double swing_speed(const double *vimg, int n, int i)
+{
+    double v = vimg[i];
+    for (int j = i + 1; j <= i + 2 && j < n; j++) v = fmin(v, vimg[j]);
+    return v;
+}
+
 /* Contact of one point (heel or toe) per frame, with hysteresis: low
  * (height over the floor) and still (in the world, or in the picture);
- * runs shorter than 0.1 s dropped. */
-static void detect_contact(const clip *c, int k, double floor_y, double body_px, uint8_t *on, double *vimg)
+ * runs shorter than 0.1 s dropped. vimg: the point's image speed (body
+ * heights per second); other: the other foot's, its stiller point's. A
+ * point moving in the picture SWING_RATIO times faster than the other foot
+ * (and faster than SWING_ON, or SWING_OFF once planted) is swinging,
+ * however slowly: a foot swung toward the camera barely moves in the
+ * picture and BlazePose's depth barely sees the stride, but the planted
+ * foot stands stiller. */
+static void detect_contact(const clip *c, int k, double floor_y, const double *vimg, const double *other, uint8_t *on)
 {
     /* Heights in m over the floor, world speeds in m/s, image speeds in body heights per second;
      * monocular heights and depths are rough, so height only gates and either stillness counts. */
     const double h_on = 0.12, h_off = CONTACT_H_OFF, v_on = 0.6, v_off = 1.2, vi_on = 0.5, vi_off = 0.9, min_run = 0.1;
-    image_speed(c, k, body_px, vimg);
     int state = 0;
     for (int i = 0; i < c->n; i++) {
         int a = i > 0 ? i - 1 : i, b = i + 1 < c->n ? i + 1 : i;
         v3 d = sub(c->P[b * N33 + k], c->P[a * N33 + k]), p = c->P[i * N33 + k];
         double v = b > a ? hypot(d.x, d.z) * c->fps / (b - a) : 0, h = p.y - floor_y;
-        if (state) state = !(h > h_off || (v > v_off && vimg[i] > vi_off));
-        else state = h < h_on && (v < v_on || vimg[i] < vi_on);
+        double vs = swing_speed(vimg, c->n, i);
+        int faster = vs > SWING_RATIO * other[i];
+        if (state) state = !(h > h_off || (v > v_off && (vimg[i] > vi_off || (faster && vs > SWING_OFF))));
+        else state = h < h_on && (v < v_on || (vimg[i] < vi_on && !(faster && vs > SWING_ON)));
         on[i] = (uint8_t)state;
     }
     for (int i = 0; i < c->n;) {
@@ -667,14 +690,18 @@ static int plant_feet(clip *c, double *buf)
     int n = c->n, ramp = (int)lround(0.1 * c->fps), frames = 0;
     uint8_t *on = malloc((size_t)n * 4);
     v3 *cor = malloc((size_t)n * 6 * sizeof *cor);
-    double *wt = malloc((size_t)n * 4 * sizeof *wt);
-    if (!on || !cor || !wt) goto done;
+    double *wt = malloc((size_t)n * 4 * sizeof *wt), *sw = malloc((size_t)n * 5 * sizeof *sw);
+    if (!on || !cor || !wt || !sw) goto done;
     v3 *back = cor, *front = cor + 2 * n, *tmp = cor + 4 * n;
     double *weight = wt, *wtmp = wt + 2 * n;
-    double body_px = body_pixels(c, buf);
+    /* Image speeds of the left heel, left toe, right heel, right toe; the other foot's stiller point's. */
+    static const int point[4] = {KIRE_LM_LEFT_HEEL, KIRE_LM_LEFT_FOOT_INDEX, KIRE_LM_RIGHT_HEEL, KIRE_LM_RIGHT_FOOT_INDEX};
+    double body_px = body_pixels(c, buf), *vimg = sw, *still = sw + 4 * (size_t)n;
+    for (int p = 0; p < 4; p++) image_speed(c, point[p], body_px, vimg + p * n);
     for (int side = 0; side < 2; side++) {
-        detect_contact(c, side ? KIRE_LM_RIGHT_HEEL : KIRE_LM_LEFT_HEEL, 0, body_px, on + (2 * side) * n, buf);
-        detect_contact(c, side ? KIRE_LM_RIGHT_FOOT_INDEX : KIRE_LM_LEFT_FOOT_INDEX, 0, body_px, on + (2 * side + 1) * n, buf);
+        const double *oh = vimg + 2 * (1 - side) * n, *ot = oh + n;
+        for (int i = 0; i < n; i++) still[i] = fmin(oh[i], ot[i]);
+        for (int p = 2 * side; p < 2 * side + 2; p++) detect_contact(c, point[p], 0, vimg + p * n, still, on + p * n);
         for (int i = 0; i < n; i++) frames += on[2 * side * n + i];
     }
     for (int pass = 0; pass < 2; pass++) {
@@ -706,6 +733,7 @@ done:
     free(on);
     free(cor);
     free(wt);
+    free(sw);
     return frames;
 }
 

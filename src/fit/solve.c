@@ -42,9 +42,11 @@
  * (slow: each new contact's anchor carries its own depth error). */
 #define ROOT_MAX_HZ 3.0
 #define FOLLOW_FEET_HZ 1.0
-/* The legs' (knees to toes) highest cutoff, as a share of the arms' and the
- * head's: BlazePose's legs tremble most, and a foot that trembles cannot be
- * seen to stand still (the contacts); a kick keeps its peak speed. */
+/* The legs' (knees to toes) cutoff at smooth_speed, as a share of the arms'
+ * and the head's: BlazePose's legs tremble most, and a foot that trembles
+ * cannot be seen to stand still (the contacts). Faster, it rises to the
+ * arms' at twice smooth_speed (adaptive_lambda): a kick is no tremble, and
+ * keeps its peak speed. */
 #define LEG_MAX_SHARE (2.0 / 3.0)
 /* A foot moving in the picture this many times faster than the other, and faster than SWING_ON
  * (body heights a second; SWING_OFF to let a planted one go), is swinging (detect_contact). */
@@ -263,7 +265,8 @@ static void pull_to_rays(clip *c, double focal, double cx, double cy, double wei
     }
 }
 
-/* Per-sample lambda from a speed (m/s): cutoff from lo_hz at rest to hi_hz at v_ref and beyond. */
+/* Per-sample lambda from a speed (m/s): cutoff from smooth_min_hz at rest to
+ * smooth_max_hz at smooth_speed, then on to fast_hz at twice smooth_speed. */
 static void adaptive_lambda(const double *speed, int n, const kire_fit_opts *o, double fast_hz, double fps, double *lambda)
 {
     for (int i = 0; i < n; i++) {

@@ -1,6 +1,7 @@
 /*
  * test_pose.c — the BlazePose stages with known answers: anchors, weighted
- * NMS, ROI geometry, the one-euro filter, the OpenCV-compatible warp.
+ * NMS, ROI geometry, the one-euro filter, the OpenCV-compatible warp, two
+ * looks made one.
  */
 #include "test_util.h"
 
@@ -152,6 +153,78 @@ static void test_warp_matches_opencv_rules(void **state)
     kire_image_free(&img);
 }
 
+/* A look of a standing person in a 640x640 frame: shoulders 0.3, hips 0.6 of
+ * the height (a torso of 192 px), every other point somewhere of its own. */
+static void make_look(pose_look *l)
+{
+    memset(l, 0, sizeof *l);
+    for (int k = 0; k < POSE_LM_ALL; k++) {
+        l->lm[k][0] = 0.3f + 0.01f * (float)k, l->lm[k][1] = 0.2f + 0.015f * (float)k, l->lm[k][2] = 0.001f * (float)k;
+        l->lm[k][3] = l->lm[k][4] = 0.9f;
+        if (k < KIRE_POSE_N) l->world[k][0] = 0.02f * (float)k, l->world[k][1] = -0.03f * (float)k, l->world[k][2] = 0.01f;
+    }
+    const float torso[4][2] = {{0.55f, 0.3f}, {0.45f, 0.3f}, {0.53f, 0.6f}, {0.47f, 0.6f}}; /* 11, 12, 23, 24 */
+    const int id[4] = {11, 12, 23, 24};
+    for (int t = 0; t < 4; t++) l->lm[id[t]][0] = torso[t][0], l->lm[id[t]][1] = torso[t][1];
+}
+
+/* Whether two looks hold the same values (within float rounding). */
+static int same_look(const pose_look *a, const pose_look *b)
+{
+    const float *x = &a->lm[0][0], *y = &b->lm[0][0];
+    for (size_t i = 0; i < sizeof *a / sizeof(float); i++)
+        if (fabsf(x[i] - y[i]) > 1e-7f) return 0;
+    return 1;
+}
+
+static void shift_look(pose_look *l, float dx)
+{
+    for (int k = 0; k < POSE_LM_ALL; k++) l->lm[k][0] += dx;
+}
+
+/* The second look: mirrored labels turned back before averaging, half
+ * weight where the torsos agree, less as they part, none for another person. */
+static void test_second_look_combined(void **state)
+{
+    (void)state;
+    pose_look a, b, ref;
+    make_look(&ref);
+    /* The same look: nothing moves. */
+    a = ref, b = ref;
+    pose_combine_looks(&a, &b, 640, 640);
+    assert_true(same_look(&a, &ref));
+    /* Every label the other way round (the body read facing the other way), the left knee 10 px
+     * further right: turned back, then averaged at half weight (the left knee moves 5 px). */
+    a = ref;
+    for (int k = 0; k < POSE_LM_ALL; k++) {
+        int m = pose_mirror_of(k);
+        memcpy(b.lm[m], ref.lm[k], sizeof b.lm[m]);
+        if (k < KIRE_POSE_N) memcpy(b.world[m], ref.world[k], sizeof b.world[m]);
+    }
+    b.lm[pose_mirror_of(25)][0] += 10.0f / 640;
+    b.lm[pose_mirror_of(25)][3] = 0.5f;
+    pose_combine_looks(&a, &b, 640, 640);
+    assert_float_equal(a.lm[25][0], ref.lm[25][0] + 5.0f / 640, 1e-6);
+    assert_float_equal(a.lm[25][3], 0.5f, 1e-6); /* visibility: the lower */
+    assert_float_equal(a.lm[26][0], ref.lm[26][0], 1e-6);
+    assert_float_equal(a.world[15][0], ref.world[15][0], 1e-6);
+    /* Another person 0.6 torso lengths away: ignored. */
+    a = ref, b = ref;
+    shift_look(&b, 0.6f * 0.3f);
+    pose_combine_looks(&a, &b, 640, 640);
+    assert_true(same_look(&a, &ref));
+    /* Halfway between agreeing (0.15 torso lengths) and apart (0.4): a quarter weight. */
+    a = ref, b = ref;
+    shift_look(&b, 0.275f * 0.3f);
+    pose_combine_looks(&a, &b, 640, 640);
+    assert_float_equal(a.lm[0][0], ref.lm[0][0] + 0.25f * 0.275f * 0.3f, 1e-5);
+    /* The mirror of a mirror is itself; left eye <-> right eye, left hip <-> right hip, nose alone. */
+    for (int k = 0; k < POSE_LM_ALL; k++) assert_int_equal(pose_mirror_of(pose_mirror_of(k)), k);
+    assert_int_equal(pose_mirror_of(2), 5);
+    assert_int_equal(pose_mirror_of(23), 24);
+    assert_int_equal(pose_mirror_of(0), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -160,6 +233,7 @@ int main(void)
         cmocka_unit_test(test_roi_geometry),
         cmocka_unit_test(test_one_euro),
         cmocka_unit_test(test_warp_matches_opencv_rules),
+        cmocka_unit_test(test_second_look_combined),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -57,4 +57,20 @@ void pose_one_euro_init(pose_one_euro *f, double min_cutoff, double beta, double
 double pose_one_euro_apply(pose_one_euro *f, double t, double value_scale, double value);
 float pose_lowpass_apply(pose_lowpass *f, float alpha, float value);
 
+/* One landmark-model run's estimate in the frame (looks.c): image-normalised
+ * x, y, z, visibility, presence; world landmarks rotated by the ROI angle (m). */
+typedef struct pose_look {
+    float lm[POSE_LM_ALL][5];
+    float world[KIRE_POSE_N][3];
+} pose_look;
+
+/* The landmark whose mirror image landmark k is (left <-> right; the nose and the aux points are their own). */
+int pose_mirror_of(int k);
+
+/* a combined with a second look b (changed): b's labels turned to face the
+ * way a does, then averaged in with weight 0.5 while the two torsos lie
+ * within 0.15 torso lengths of each other, less as they part, none from 0.4.
+ * W, H: the frame's size (px). */
+void pose_combine_looks(pose_look *a, pose_look *b, float W, float H);
+
 #endif

@@ -15,10 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Torso distance (torso lengths) between two looks up to which the second counts half, and from which not at all. */
-#define LOOKS_APART_MIN 0.15f
-#define LOOKS_APART_MAX 0.4f
-
 struct kire_pose {
     kire_pose_opts opts;
     char model_dir[1024];
@@ -300,25 +296,9 @@ static kire_status run_landmarks(kire_pose *p, const kire_image *img, const kire
     return st;
 }
 
-/* The landmark whose mirror image landmark k is (left <-> right; the
- * nose and the aux points are their own). */
-static int mirror_of(int k)
-{
-    if (k == 0 || k >= KIRE_POSE_N) return k;
-    if (k <= 6) return k <= 3 ? k + 3 : k - 3;
-    return k % 2 ? k + 1 : k - 1;
-}
-
-/* One run's estimate in the frame: image-normalised x, y, z, visibility,
- * presence; world landmarks rotated by the ROI angle (metres). */
-typedef struct look {
-    float lm[POSE_LM_ALL][5];
-    float world[KIRE_POSE_N][3];
-} look;
-
 /* Decodes the landmark model's outputs for roi; mirrored: the crop was
  * mirrored left to right before the run (x and the labels are mirrored back). */
-static void decode_look(const kire_pose *p, const kire_rect *roi, int mirrored, float W, float H, look *o)
+static void decode_look(const kire_pose *p, const kire_rect *roi, int mirrored, float W, float H, pose_look *o)
 {
     kire_rect crop = *roi;
     float pad[4];
@@ -328,7 +308,7 @@ static void decode_look(const kire_pose *p, const kire_rect *roi, int mirrored, 
     float c = cosf(roi->angle), s = sinf(roi->angle);
     float sxp = 1.0f - pad[0] - pad[2], syp = 1.0f - pad[1] - pad[3];
     for (int k = 0; k < POSE_LM_ALL; k++) {
-        int src = mirrored ? mirror_of(k) : k;
+        int src = mirrored ? pose_mirror_of(k) : k;
         const float *r = raw + 5 * src;
         float x = r[0] / POSE_LM_SIZE, y = r[1] / POSE_LM_SIZE, z = r[2] / POSE_LM_SIZE;
         refine(heat, src, &x, &y);
@@ -371,7 +351,7 @@ static void mirror_input(kire_pose *p)
  * 0.7-1.4x) and the tracker's crop was not the detector's already. *have: 0
  * where there is none this frame. */
 static kire_status second_look(kire_pose *p, const kire_image *img, const kire_rect *roi, int tracked, float W, float H,
-                               look *b, int *have, kire_error *err)
+                               pose_look *b, int *have, kire_error *err)
 {
     *have = 0;
     float flag;
@@ -395,56 +375,6 @@ static kire_status second_look(kire_pose *p, const kire_image *img, const kire_r
     if ((st = run_landmarks(p, img, &d, &flag, err))) return st;
     if (flag > p->opts.min_tracking_confidence) decode_look(p, &d, 0, W, H, b), *have = 1;
     return KIRE_OK;
-}
-
-/* How far two looks are apart: the mean distance of their shoulders and
- * hips (image), in torso lengths; b's labels mirrored where mirrored. */
-static float looks_apart(const look *a, const look *b, int mirrored, float W, float H)
-{
-    static const int torso[4] = {11, 12, 23, 24};
-    float sx = 0.5f * (a->lm[11][0] + a->lm[12][0] - a->lm[23][0] - a->lm[24][0]) * W;
-    float sy = 0.5f * (a->lm[11][1] + a->lm[12][1] - a->lm[23][1] - a->lm[24][1]) * H;
-    float len = sqrtf(sx * sx + sy * sy), d = 0;
-    for (int t = 0; t < 4; t++) {
-        int k = torso[t], kb = mirrored ? mirror_of(k) : k;
-        d += 0.25f * hypotf((a->lm[k][0] - b->lm[kb][0]) * W, (a->lm[k][1] - b->lm[kb][1]) * H);
-    }
-    return len > 0 ? d / len : 1e9f;
-}
-
-/* b's left and right labels exchanged (every pair). */
-static void relabel_look(look *b)
-{
-    look t = *b;
-    for (int k = 0; k < POSE_LM_ALL; k++) {
-        int m = mirror_of(k);
-        memcpy(b->lm[k], t.lm[m], sizeof b->lm[k]);
-        if (k < KIRE_POSE_N) memcpy(b->world[k], t.world[m], sizeof b->world[k]);
-    }
-}
-
-/* a = the mean of two looks, b weighted by w (visibility and presence: the lower). */
-static void average_looks(look *a, const look *b, float w)
-{
-    for (int k = 0; k < POSE_LM_ALL; k++) {
-        for (int c = 0; c < 3; c++) a->lm[k][c] += w * (b->lm[k][c] - a->lm[k][c]);
-        for (int c = 3; c < 5; c++) a->lm[k][c] = fminf(a->lm[k][c], b->lm[k][c]);
-        if (k < KIRE_POSE_N)
-            for (int c = 0; c < 3; c++) a->world[k][c] += w * (b->world[k][c] - a->world[k][c]);
-    }
-}
-
-/* a combined with a second look b: b's labels turned to face the way a
- * does (the solve's left/right repair decides the facing over time), then
- * b counts half where the two agree on the torso, less as they part, and
- * not at all from LOOKS_APART_MAX torso lengths apart (two people, or a
- * look that missed). */
-static void combine_looks(look *a, look *b, float W, float H)
-{
-    float d = looks_apart(a, b, 0, W, H), dm = looks_apart(a, b, 1, W, H);
-    if (dm < d) relabel_look(b), d = dm;
-    float w = 0.5f * fminf(1, fmaxf(0, (LOOKS_APART_MAX - d) / (LOOKS_APART_MAX - LOOKS_APART_MIN)));
-    if (w > 0) average_looks(a, b, w);
 }
 
 static void lost(kire_pose *p)
@@ -489,14 +419,14 @@ kire_status kire_pose_process(kire_pose *p, const kire_image *img, double t, kir
         lost(p);
         return KIRE_OK;
     }
-    look one, two;
+    pose_look one, two;
     decode_look(p, &roi, 0, W, H, &one);
     /* The mask from this run's outputs, before a second look overwrites them. */
     if (p->opts.enable_segmentation && (st = segmentation(p, img, &roi, kire_nn_output(p->lm, p->out_seg), err))) return st;
     int have_two = 0;
     if ((st = second_look(p, img, &roi, use_prev, W, H, &two, &have_two, err))) return st;
     if (p->opts.second_look == KIRE_POSE_LOOK_DETECTOR && use_prev) out->detector_ran = 1;
-    if (have_two) combine_looks(&one, &two, W, H);
+    if (have_two) pose_combine_looks(&one, &two, W, H);
     float (*lm)[5] = one.lm; /* image-normalised x, y, z, visibility, presence */
     /* Object scale for the filters: the un-scaled alignment rect of the raw aux landmarks. */
     float ax = (lm[34][0] - lm[33][0]) * W, ay = (lm[34][1] - lm[33][1]) * H;

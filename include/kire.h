@@ -296,7 +296,8 @@ typedef struct kire_pose_opts {
 
 /* kire_pose_opts.second_look values. Two looks disagree most where the
  * model is unsure (legs crossing, a side view): their mean trembles less
- * and swaps left and right less often, for 1.3-1.8x the tracking time. */
+ * and swaps left and right less often, for about 1.8x the tracking time
+ * (the detector's look, 720p, two cores). */
 enum {
     KIRE_POSE_LOOK_ONCE = 0,     /* one run a frame */
     KIRE_POSE_LOOK_MIRROR = 1,   /* again on the crop mirrored left to right (labels mirrored back) */

@@ -282,18 +282,24 @@ static kire_status segmentation(kire_pose *p, const kire_image *img, const kire_
     return KIRE_OK;
 }
 
+/* Runs the landmark model on the crop in its input (timed); its pose flag in *flag. */
+static kire_status run_model(kire_pose *p, float *flag, kire_error *err)
+{
+    double t0 = (kire_clock_seconds() * 1e3);
+    kire_status st = kire_nn_run(p->lm, err);
+    p->t_lm_ms += (kire_clock_seconds() * 1e3) - t0;
+    *flag = st ? 0 : kire_nn_output(p->lm, p->out_flag)[0];
+    return st;
+}
+
 /* Runs the landmark model on roi's square crop; its pose flag in *flag. */
 static kire_status run_landmarks(kire_pose *p, const kire_image *img, const kire_rect *roi, float *flag, kire_error *err)
 {
     kire_rect crop = *roi;
     float pad[4];
     pose_pad_roi(&crop, pad);
-    double t0 = (kire_clock_seconds() * 1e3);
     pose_crop(img, &crop, POSE_LM_SIZE, KIRE_BORDER_REPLICATE, 1.0f / 255.0f, 0.0f, p->scratch, kire_nn_input(p->lm, 0));
-    kire_status st = kire_nn_run(p->lm, err);
-    p->t_lm_ms += (kire_clock_seconds() * 1e3) - t0;
-    *flag = st ? 0 : kire_nn_output(p->lm, p->out_flag)[0];
-    return st;
+    return run_model(p, flag, err);
 }
 
 /* Decodes the landmark model's outputs for roi; mirrored: the crop was
@@ -358,11 +364,7 @@ static kire_status second_look(kire_pose *p, const kire_image *img, const kire_r
     kire_status st;
     if (p->opts.second_look == KIRE_POSE_LOOK_MIRROR) {
         mirror_input(p);
-        double t0 = (kire_clock_seconds() * 1e3);
-        st = kire_nn_run(p->lm, err);
-        p->t_lm_ms += (kire_clock_seconds() * 1e3) - t0;
-        if (st) return st;
-        flag = kire_nn_output(p->lm, p->out_flag)[0];
+        if ((st = run_model(p, &flag, err))) return st;
         if (flag > p->opts.min_tracking_confidence) decode_look(p, roi, 1, W, H, b), *have = 1;
         return KIRE_OK;
     }

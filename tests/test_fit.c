@@ -12,6 +12,8 @@
 #include "kire/landmarks.h"
 #include "kire/motion.h"
 
+#include "../src/fit/fit_internal.h"
+
 /* A person 3 m in front of a 640x480 camera (f = 554 px), walking to the right
  * at 0.5 m/s, waving the left arm and bending the right knee. Landmarks are
  * made from simple body geometry, in BlazePose's conventions. */
@@ -21,6 +23,7 @@ static double g_slide = 0;    /* m: the left foot slides back and forth by this 
 static double g_kick = -1;    /* s: when the right leg kicks forward (1.2 rad out and back in 0.4 s); < 0 none */
 static double g_depth = 0;    /* m/s toward the camera (from 5 m away when non-zero) */
 static double g_tilt = 0;     /* radians: the camera pitched down */
+static double g_spin = -1;    /* s: when the person spins a full turn about the vertical (in 0.5 s); < 0 none */
 
 static void make_landmarks(kire_landmarks *lm, int n)
 {
@@ -85,6 +88,13 @@ static void make_landmarks(kire_landmarks *lm, int n)
         SETP(9, 0.03, 0.62, 0.08);
         SETP(10, -0.03, 0.62, 0.08);
 #undef SETP
+        if (g_spin >= 0 && t > g_spin) { /* a full turn about the vertical, smoothly started and stopped */
+            double u = fmin((t - g_spin) / 0.5, 1), a = 2 * M_PI * (u - sin(2 * M_PI * u) / (2 * M_PI)), ca = cos(a), sa = sin(a);
+            for (int k = 0; k < KIRE_POSE_N; k++) {
+                double x = P[k][0], z = P[k][2];
+                P[k][0] = x * ca + z * sa, P[k][2] = -x * sa + z * ca;
+            }
+        }
         double up = t >= g_jump[0] && t < g_jump[1] ? 0.3 * sin(M_PI * (t - g_jump[0]) / (g_jump[1] - g_jump[0])) : 0;
         /* level camera coords: x right, y down, z forward */
         double hip_cam[3] = {-0.5 + g_walk * t, 0.1 - up, g_depth > 0 ? 5.0 - g_depth * t : 3.0};
@@ -135,10 +145,12 @@ static void test_fit_recovers_joints(void **state)
     const int J = m.skel.n_joints;
     float *wp = malloc((size_t)n * J * 3 * sizeof(float)), *wr = malloc((size_t)n * J * 4 * sizeof(float));
     kire_motion_fk(&m, wp, wr);
-    /* Joint positions relative to the hips match the landmarks they were aimed at. */
+    /* Joint positions relative to the hips match the landmarks they were aimed at. The legs
+     * reach full length (the left always, the right at the start): the soft reach bends
+     * their knees a little there (3.5 cm off the line at most). */
     static const struct { int joint, lmk; double tol; } pairs[] = {
         {KIRE_J_LFOREARM, 13, 0.03}, {KIRE_J_LHAND, 15, 0.04}, {KIRE_J_RFOREARM, 14, 0.03}, {KIRE_J_RHAND, 16, 0.04},
-        {KIRE_J_LLEG, 25, 0.02},     {KIRE_J_LFOOT, 27, 0.03}, {KIRE_J_RLEG, 26, 0.02},     {KIRE_J_RFOOT, 28, 0.03},
+        {KIRE_J_LLEG, 25, 0.04},     {KIRE_J_LFOOT, 27, 0.03}, {KIRE_J_RLEG, 26, 0.04},     {KIRE_J_RFOOT, 28, 0.03},
         {KIRE_J_LUPLEG, 23, 0.005},  {KIRE_J_RUPLEG, 24, 0.005},
     };
     double worst = 0;
@@ -354,6 +366,51 @@ static void test_fit_repairs_swaps_and_flips(void **state)
     free(w0), free(w1);
     kire_motion_free(&m0), kire_motion_free(&m1);
     kire_landmarks_free(&lm), kire_landmarks_free(&bad);
+}
+
+/* BlazePose taking the front for the back for a quarter of a second (every
+ * label swapped, as on a faceless figure walking toward the camera): longer
+ * than the swap repair's window, so the facing's half turn between two
+ * frames must find it. A real turn, fast (a full spin in 0.5 s, up to 48
+ * degrees a frame, as a spin kick), must be left alone. */
+static void test_fit_turns_back_facing_flips(void **state)
+{
+    (void)state;
+    kire_landmarks lm, bad;
+    make_landmarks(&lm, 90);
+    make_landmarks(&bad, 90);
+    for (int f = 40; f < 48; f++) swap_frame(&bad, f, 0, 16);
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&bad, NULL, &m1, &i1);
+    double worst = 0;
+    for (size_t i = 0; i < (size_t)90 * KIRE_J_COUNT; i++) worst = fmax(worst, joint_dist(w0, w1, i));
+    print_message("facing flipped 8 frames: %d relabelled, largest joint difference %.4f m\n", i1.swaps_repaired, worst);
+    assert_true(i1.swaps_repaired >= 8);
+    assert_true(worst < 0.01);
+    free(w0), free(w1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&lm), kire_landmarks_free(&bad);
+    /* The spin: nothing relabelled, and the fitted hips turn with the landmarks'. */
+    g_walk = 0, g_spin = 1.0;
+    make_landmarks(&lm, 60);
+    g_walk = 0.5, g_spin = -1;
+    kire_motion m;
+    kire_fit_info fi;
+    float *w = fit_joints(&lm, NULL, &m, &fi);
+    double off = 0;
+    for (int f = 0; f < 60; f++) {
+        const float *l = &lm.world[((size_t)f * KIRE_POSE_N + KIRE_LM_LEFT_HIP) * 3], *r = &lm.world[((size_t)f * KIRE_POSE_N + KIRE_LM_RIGHT_HIP) * 3];
+        const float *a = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LUPLEG) * 3], *b = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_RUPLEG) * 3];
+        double t = atan2(-(l[2] - r[2]), l[0] - r[0]), q = atan2(a[2] - b[2], a[0] - b[0]); /* yaw, Kire axes */
+        off = fmax(off, fabs(remainder(q - t, 2 * M_PI)));
+    }
+    print_message("spin: %d frames relabelled, hips at most %.1f degrees off the landmarks' turn\n", fi.swaps_repaired, off * 180 / M_PI);
+    assert_int_equal(fi.swaps_repaired, 0);
+    assert_true(off < 30 * M_PI / 180);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
 }
 
 static void test_fit_stands_leaning_landmarks_upright(void **state)
@@ -599,6 +656,60 @@ static void test_fit_removes_jitter(void **state)
     kire_landmarks_free(&lm), kire_landmarks_free(&noisy);
 }
 
+/* The frame solver (frame.c) on a leg held straight, BlazePose's tremble
+ * about it: the ankle target 0.5 % beyond the leg's reach one frame, 0.5 %
+ * short the next, the knee target wobbling 3 mm either side of the line.
+ * A two-bone IK stopping hard at full reach snaps the knee between
+ * straight and bent (0.5 % short of full reach is a 10 degree bend), and
+ * one taking the bend's side from the hint alone swings it from side to
+ * side: 4.5 cm a frame with neither softening. The knee must move under
+ * 3.5 cm a frame and keep forward. */
+static void test_fit_straight_leg_does_not_snap(void **state)
+{
+    (void)state;
+    kire_body b;
+    kire_body_default(&b);
+    kire_skeleton sk;
+    kire_error err;
+    assert_int_equal(kire_skeleton_make(&b, &sk, &err), KIRE_OK);
+    double reach = b.thigh + b.shin, worst = 0, back = 1e9;
+    kire_frame_solver fs;
+    memset(&fs, 0, sizeof fs);
+    fs.ik = 1;
+    v3 last = V(0, 0, 0);
+    for (int f = 0; f < 40; f++) {
+        v3 T[KIRE_POSE_N];
+        for (int k = 0; k < KIRE_POSE_N; k++) T[k] = V(0, 1.4, 0.05); /* the head */
+        T[KIRE_LM_LEFT_HIP] = V(b.hip_half, 0.93, 0), T[KIRE_LM_RIGHT_HIP] = V(-b.hip_half, 0.93, 0);
+        T[KIRE_LM_LEFT_SHOULDER] = V(b.shoulder_half, 1.43, 0), T[KIRE_LM_RIGHT_SHOULDER] = V(-b.shoulder_half, 1.43, 0);
+        T[KIRE_LM_LEFT_EAR] = V(0.07, 1.6, 0), T[KIRE_LM_RIGHT_EAR] = V(-0.07, 1.6, 0), T[KIRE_LM_NOSE] = V(0, 1.6, 0.1);
+        for (int side = 0; side < 2; side++) {
+            double x = side ? -b.hip_half : b.hip_half, stretch = side ? 0.9 : (f % 2 ? 1.005 : 0.995);
+            T[side ? 26 : 25] = V(x + (f % 3 - 1) * 0.003, 0.93 - 0.5 * stretch * reach, 0.002);
+            T[side ? 28 : 27] = V(x, 0.93 - stretch * reach, 0);
+            T[side ? 30 : 29] = V(x, 0.93 - stretch * reach - 0.05, -0.05);
+            T[side ? 32 : 31] = V(x, 0.93 - stretch * reach - 0.07, 0.14);
+            double sx = side ? -1 : 1; /* arms hanging, a little bent */
+            T[side ? 14 : 13] = V(sx * (b.shoulder_half + 0.02), 1.43 - b.upper_arm, -0.03);
+            T[side ? 16 : 15] = V(sx * (b.shoulder_half + 0.03), 1.43 - b.upper_arm - b.forearm * 0.95, 0.05);
+            T[side ? 18 : 17] = T[side ? 20 : 19] = T[side ? 22 : 21] = V(sx * (b.shoulder_half + 0.03), 1.43 - b.upper_arm - b.forearm - 0.08, 0.06);
+            T[side ? 18 : 17].x -= sx * 0.03;
+        }
+        m3 W[KIRE_J_COUNT];
+        v3 P[KIRE_J_COUNT];
+        kire_fit_solve_frame(T, &sk, &fs, W, P);
+        v3 knee = P[KIRE_J_LLEG];
+        if (f > 0) worst = fmax(worst, len(sub(knee, last)));
+        back = fmin(back, knee.z - 0.5 * (P[KIRE_J_LUPLEG].z + P[KIRE_J_LFOOT].z));
+        assert_true(len(sub(P[KIRE_J_LFOOT], T[27])) < 0.01); /* the ankle still reaches (within 1 cm) */
+        last = knee;
+    }
+    print_message("straight leg, target +-0.5 %% of its reach: the knee moves %.1f cm a frame at most, %.1f cm forward at least\n",
+                  100 * worst, 100 * back);
+    assert_true(worst < 0.035);
+    assert_true(back > 0);
+}
+
 /* Mean horizontal speed of a joint over frames a..b (m/frame). */
 static double slide(const float *w, int j, int a, int b)
 {
@@ -728,11 +839,13 @@ int main(void)
         cmocka_unit_test(test_fit_holds_long_gaps),
         cmocka_unit_test(test_fit_solves_shots_apart),
         cmocka_unit_test(test_fit_repairs_swaps_and_flips),
+        cmocka_unit_test(test_fit_turns_back_facing_flips),
         cmocka_unit_test(test_fit_removes_jitter),
         cmocka_unit_test(test_fit_stands_leaning_landmarks_upright),
         cmocka_unit_test(test_fit_camera_tilt_from_floor),
         cmocka_unit_test(test_fit_lean_across_from_floor),
         cmocka_unit_test(test_fit_keeps_a_kick),
+        cmocka_unit_test(test_fit_straight_leg_does_not_snap),
         cmocka_unit_test(test_fit_plants_feet_and_keeps_jumps),
         cmocka_unit_test(test_fit_swinging_foot_toward_camera),
         cmocka_unit_test(test_convert_shared_clips),

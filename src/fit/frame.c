@@ -4,11 +4,25 @@
  * the trunk and head aimed from the hip, shoulder, ear and nose targets;
  * arms and legs by two-bone IK onto the wrist and ankle targets (bone
  * lengths exact, elbow and knee toward their own targets, knees never
- * bending backwards); hands from index and pinky, feet from the toes.
+ * bending backwards, no snap at full reach); hands from index and pinky,
+ * feet from the toes.
  */
 #include "fit_internal.h"
 
 #include <string.h>
+
+/* The bend's side, as a share of the limb's length: the last frame's side
+ * counts as an offset of the hint from the root-end line this large, so a
+ * hint near the line (a target limb nearly straight, BlazePose's tremble
+ * about it) turns the bend no faster than its offset grows. */
+#define BEND_SIDE_SOFT 0.2
+/* Soft reach, as a share of the limb's length: within this of full reach
+ * the end's distance eases toward full reach (exponentially) instead of
+ * stopping there, so a limb straightening and bending near full reach does
+ * not snap (a knee popping forward and back at every step); a limb held
+ * straight keeps a slight bend (at full reach a knee 3.5 cm off the line,
+ * some 10 degrees), as people stand. */
+#define REACH_SOFT 0.01
 
 const int kire_fit_parent[KIRE_J_COUNT] = {-1, 0, 1, 2, 3, 2, 5, 6, 7, 2, 9, 10, 11, 0, 13, 14, 15, 0, 17, 18, 19};
 
@@ -82,6 +96,28 @@ static void spread_twist(m3 *fore, const m3 *hand, v3 axis)
     *fore = mm(fore, &Rm);
 }
 
+/* Two-bone IK from root A (bone lengths l1, l2) toward end target E, the
+ * middle joint on the side of hint M, softened toward the side the bend
+ * normal `normal` gives (the last frame's) by side_soft, the reach eased
+ * within reach_soft of full (both shares of l1 + l2). Returns the middle
+ * joint; *end gets the reached end. */
+static v3 two_bone(v3 A, v3 E, v3 M, double l1, double l2, v3 normal, double side_soft, double reach_soft, v3 *end)
+{
+    v3 d = sub(E, A);
+    double dl = len(d), full = (l1 + l2) * 0.9999, lo = fabs(l1 - l2) + 1e-4, ds = reach_soft * (l1 + l2);
+    v3 u = dl > 1e-9 ? mul(d, 1.0 / dl) : unit(sub(M, A));
+    if (ds > 0 && dl > full - ds) dl = full - ds * exp(-(dl - (full - ds)) / ds);
+    if (dl > full) dl = full;
+    if (dl < lo) dl = lo;
+    *end = add(A, mul(u, dl));
+    v3 h = sub(M, A), last = cross(u, normal); /* the last frame's side of the middle joint */
+    v3 perp = add(sub(h, mul(u, dot(h, u))), mul(unit(sub(last, mul(u, dot(last, u)))), side_soft * (l1 + l2)));
+    if (len(perp) < 1e-9) perp = cross(u, fabs(u.x) < 0.9 ? V(1, 0, 0) : V(0, 1, 0));
+    perp = unit(perp);
+    double a = (l1 * l1 - l2 * l2 + dl * dl) / (2 * dl), hh = sqrt(fmax(0, l1 * l1 - a * a));
+    return add(A, add(mul(u, a), mul(perp, hh)));
+}
+
 static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *st, m3 *W, v3 *P)
 {
 #define OFF(j) V(s->offset[j][0], s->offset[j][1], s->offset[j][2])
@@ -98,7 +134,7 @@ static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
         v3 n0 = V(0, -sx, 0); /* elbow hinge axis at rest */
         v3 fb = st->have_prev ? st->prev_ref[arm] : mv(&W[sh], n0);
         v3 el = t_el, wr = t_wr;
-        if (st->ik) el = kire_v3_two_bone(P[arm], t_wr, t_el, fabs(OFF(fore).x), fabs(OFF(hand).x), fb, &wr);
+        if (st->ik) el = two_bone(P[arm], t_wr, t_el, fabs(OFF(fore).x), fabs(OFF(hand).x), fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &wr);
         v3 n = bend_normal(sub(el, P[arm]), sub(wr, el), fb);
         st->prev_ref[arm] = n;
         W[arm] = kire_fit_align(V(sx, 0, 0), n0, sub(el, P[arm]), n);
@@ -126,7 +162,7 @@ static void solve_legs(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
             v3 h = sub(t_kn, P[up]);
             double bk = dot(h, fwd);
             if (bk < 0) t_kn = sub(t_kn, mul(fwd, 2 * bk));
-            kn = kire_v3_two_bone(P[up], t_an, t_kn, fabs(OFF(leg).y), fabs(OFF(foot).y), fb, &an);
+            kn = two_bone(P[up], t_an, t_kn, fabs(OFF(leg).y), fabs(OFF(foot).y), fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &an);
         }
         v3 n = bend_normal(sub(kn, P[up]), sub(an, kn), fb);
         if (st->ik && dot(n, lateral) < 0) n = mul(n, -1);

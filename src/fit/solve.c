@@ -9,8 +9,10 @@
  *     landmarks (hip-relative);
  *  2. left/right repair (within each shot: cuts.c finds where the person
  *     jumps across the picture, and no stage below smooths across a cut):
- *     a limb (or the whole body) whose labels swapped since the previous
- *     frame is swapped back; the world's up as the camera
+ *     stretches where the body turns half round between two frames (faster
+ *     than anyone turns: BlazePose mistaking front for back) are turned
+ *     back, then a limb (or the whole body) whose labels swapped since the
+ *     previous frame is swapped back; the world's up as the camera
  *     sees it, from the body's mean ankles-to-shoulders direction; each
  *     frame's root from a pinhole fit of the image landmarks against the
  *     world landmarks;
@@ -27,7 +29,8 @@
  *     the turn that was BlazePose's lean;
  *  5. the floor from the feet's lowest points; heel and toe contacts with
  *     hysteresis; planted feet locked where they stand and on the floor,
- *     the correction eased in and out; no foot below the floor.
+ *     the correction eased in and out and smoothed (no jolt where a lock
+ *     starts or ends); no foot below the floor.
  */
 #include "fit_internal.h"
 #include "smooth.h"
@@ -58,6 +61,15 @@
 #define FLOOR_SPREAD_FULL 1.0
 /* Height (m over the floor) at which a planted heel or toe is let go. */
 #define CONTACT_H_OFF 0.18
+/* A turn of the shoulders or hips between two frames beyond this (radians)
+ * is no one's (a spin kick turns 55 degrees a frame at 30 fps): BlazePose
+ * took front for back (relabel_facing). What a frame relabelled costs, and
+ * a change between relabelled and not, against that turn's excess squared. */
+#define FACING_TURN (2 * M_PI / 3)
+#define FACING_RELABEL_COST 0.05
+#define FACING_CHANGE_COST 0.1
+/* The planted frames' weight when a foot's lock correction is smoothed (settle_correction). */
+#define SETTLE_HOLD 100.0
 
 static const int swap_pairs[16][2] = {{1, 4}, {2, 5}, {3, 6}, {7, 8}, {9, 10}, {11, 12}, {13, 14}, {15, 16},
                                       {17, 18}, {19, 20}, {21, 22}, {23, 24}, {25, 26}, {27, 28}, {29, 30}, {31, 32}};
@@ -140,6 +152,59 @@ static double group_cost(const clip *c, int i, const v3 *ref, int group, int swa
             s += dot(d, d);
         }
     return s;
+}
+
+/* How far past FACING_TURN the shoulders (then the hips) turn from frame
+ * b to frame a (hip-relative world points), each labelled as given or
+ * swapped (sa, sb): the excess squared (radians^2), weighted by visibility. */
+static double facing_jump(const clip *c, int a, int sa, int b, int sb)
+{
+    static const int line[2][2] = {{KIRE_LM_LEFT_SHOULDER, KIRE_LM_RIGHT_SHOULDER}, {KIRE_LM_LEFT_HIP, KIRE_LM_RIGHT_HIP}};
+    double e = 0;
+    for (int p = 0; p < 2; p++) {
+        int l = line[p][0], r = line[p][1];
+        v3 u = unit(sub(c->P[a * N33 + l], c->P[a * N33 + r])), v = unit(sub(c->P[b * N33 + l], c->P[b * N33 + r]));
+        double w = fmin(fmin(c->vis[a * N33 + l], c->vis[a * N33 + r]), fmin(c->vis[b * N33 + l], c->vis[b * N33 + r]));
+        double x = acos(fmax(-1, fmin(1, (sa == sb ? 1 : -1) * dot(u, v)))) - FACING_TURN;
+        if (x > 0) e += w * x * x;
+    }
+    return e;
+}
+
+/* Stage 2a. BlazePose can take a person's front for their back (a figure
+ * without a face, a walk toward the camera) for a few frames: every label
+ * swaps, and the shoulders and hips turn half round between two frames,
+ * which no one does. Each frame is labelled as given or swapped, the
+ * choice over the whole clip by dynamic programming: the turns past
+ * FACING_TURN between present frames (within 0.1 s, in one shot) cost their
+ * excess squared, a relabelled frame FACING_RELABEL_COST (the labels are
+ * right most of the time) and a change FACING_CHANGE_COST. A real turn,
+ * however fast, passes through the side view and costs nothing. buf holds
+ * 2 n doubles; returns the frames relabelled. */
+static int relabel_facing(clip *c, double *buf)
+{
+    int n = c->n, prev = -1, gap = (int)lround(0.1 * c->fps), relabelled = 0;
+    uint8_t *from = malloc((size_t)n * 2);
+    double *cost = buf; /* [n][2]: the cheapest labelling up to frame i, frame i as given (0) or swapped (1) */
+    if (!from) return 0;
+    for (int i = 0; i < n; i++) {
+        int linked = prev >= 0 && c->present[i] && i - prev <= (gap > 1 ? gap : 1);
+        for (int j = prev + 1; linked && j <= i; j++) linked = !c->cut[j];
+        for (int s = 0; s < 2; s++) {
+            double best = 1e300;
+            for (int q = 0; q < 2; q++) {
+                double t = (i ? cost[(i - 1) * 2 + q] : 0) + (q != s ? FACING_CHANGE_COST : 0);
+                if (linked) t += facing_jump(c, i, s, prev, q);
+                if (t < best) best = t, from[i * 2 + s] = (uint8_t)q;
+            }
+            cost[i * 2 + s] = best + (s && c->present[i] ? FACING_RELABEL_COST : 0);
+        }
+        if (c->present[i]) prev = i;
+    }
+    for (int i = n - 1, s = cost[(n - 1) * 2 + 1] < cost[(n - 1) * 2]; i >= 0; s = from[i * 2 + s], i--)
+        if (s && c->present[i]) swap_labels(c, i, 2), relabelled++;
+    free(from);
+    return relabelled;
 }
 
 /* Stage 2. A frame whose labels disagree with the frames around it (the
@@ -686,9 +751,37 @@ static double level_floor(clip *c, m3 *R)
     return total * 180 / M_PI;
 }
 
+/* Stage 5b: a foot's lock correction (corr: [2][n], left foot then right;
+ * world m) smoothed over time at the legs' cutoff (hz), the planted frames
+ * held by weight SETTLE_HOLD (times the lock's strength to the fourth: a
+ * lock easing in or out holds little). The foot slows into its footprint
+ * and leaves it without the jolt of a correction eased over a few frames;
+ * away from the locks the correction stays nought and the motion as it
+ * was (a kick keeps its speed). weight: [2][n] the lock's strength; buf
+ * holds 14 n doubles. */
+static void settle_correction(const clip *c, v3 *corr, const double *weight, double hz, double *buf)
+{
+    int n = c->n;
+    double *y[3] = {buf, buf + n, buf + 2 * (size_t)n}, *x[3] = {buf + 3 * (size_t)n, buf + 4 * (size_t)n, buf + 5 * (size_t)n};
+    double *w = buf + 6 * (size_t)n, *lambda = buf + 7 * (size_t)n, *work = buf + 8 * (size_t)n;
+    double l = kire_smooth_lambda(hz, c->fps);
+    for (int side = 0; side < 2; side++) {
+        v3 *d = corr + side * n;
+        for (int i = 0; i < n; i++) {
+            double h = weight[side * n + i];
+            y[0][i] = d[i].x, y[1][i] = d[i].y, y[2][i] = d[i].z;
+            w[i] = 1 + SETTLE_HOLD * h * h * h * h;
+            lambda[i] = l;
+        }
+        break_at_cuts(c, lambda);
+        kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0, 0, 0, x, work);
+        for (int i = 0; i < n; i++) d[i] = V(x[0][i], x[1][i], x[2][i]);
+    }
+}
+
 /* Stage 5: contacts, the body moved onto its planted feet, the feet locked
  * and kept above the floor (Y = 0); returns the frames with a planted heel. */
-static int plant_feet(clip *c, double *buf)
+static int plant_feet(clip *c, double leg_hz, double *buf)
 {
     int n = c->n, ramp = (int)lround(0.1 * c->fps), frames = 0;
     uint8_t *on = malloc((size_t)n * 4);
@@ -715,6 +808,8 @@ static int plant_feet(clip *c, double *buf)
             root_from_contacts(c, back, weight, c->cam, buf);
             continue;
         }
+        settle_correction(c, back, weight, leg_hz, buf);
+        settle_correction(c, front, weight, leg_hz, buf);
         for (int side = 0; side < 2; side++) {
             int heel = side ? KIRE_LM_RIGHT_HEEL : KIRE_LM_LEFT_HEEL, toe = side ? KIRE_LM_RIGHT_FOOT_INDEX : KIRE_LM_LEFT_FOOT_INDEX, ank = side ? KIRE_LM_RIGHT_ANKLE : KIRE_LM_LEFT_ANKLE;
             for (int i = 0; i < n; i++) {
@@ -784,7 +879,8 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
         }
     }
     /* Stage 2 on hip-relative points (the root is not solved yet). */
-    fi->swaps_repaired = repair_swaps(&c, buf);
+    fi->swaps_repaired = relabel_facing(&c, buf);
+    fi->swaps_repaired += repair_swaps(&c, buf);
     v3 up = o->upright ? upright_axis(&c) : V(0, -1, 0);
     solve_roots(&c, root, w);
     /* Stage 3: the roots placed, then the pull to the rays. */
@@ -803,7 +899,7 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
         c.cam.y -= dy, floor_y += dy;
     }
     memcpy(fi->camera.R, R.m, sizeof R.m);
-    fi->contact_frames = o->contacts ? plant_feet(&c, buf) : 0;
+    fi->contact_frames = o->contacts ? plant_feet(&c, LEG_MAX_SHARE * o->smooth_max_hz, buf) : 0;
     fi->floor_offset = floor_y;
     free(c.px), free(c.vis), free(buf), free(root);
     return KIRE_OK;

@@ -116,6 +116,16 @@ static void make_landmarks(kire_landmarks *lm, int n)
     }
 }
 
+/* n frames of the person in place (not walking), with one of the knobs above (g_kick, g_spin: a
+ * time in seconds) set to `when` for them. */
+static void make_in_place(kire_landmarks *lm, int n, double *knob, double when)
+{
+    double keep = *knob;
+    g_walk = 0, *knob = when;
+    make_landmarks(lm, n);
+    g_walk = 0.5, *knob = keep;
+}
+
 /* Two copies of n frames of the person standing (not walking), to plant a fault in one. */
 static void make_standing_pair(kire_landmarks *a, kire_landmarks *b, int n)
 {
@@ -392,9 +402,7 @@ static void test_fit_turns_back_facing_flips(void **state)
     kire_motion_free(&m0), kire_motion_free(&m1);
     kire_landmarks_free(&lm), kire_landmarks_free(&bad);
     /* The spin: nothing relabelled, and the fitted hips turn with the landmarks'. */
-    g_walk = 0, g_spin = 1.0;
-    make_landmarks(&lm, 60);
-    g_walk = 0.5, g_spin = -1;
+    make_in_place(&lm, 60, &g_spin, 1.0);
     kire_motion m;
     kire_fit_info fi;
     float *w = fit_joints(&lm, NULL, &m, &fi);
@@ -590,9 +598,7 @@ static void test_fit_keeps_a_kick(void **state)
 {
     (void)state;
     kire_landmarks lm;
-    g_walk = 0, g_kick = 1.0;
-    make_landmarks(&lm, 75);
-    g_walk = 0.5, g_kick = -1;
+    make_in_place(&lm, 75, &g_kick, 1.0);
     kire_motion m;
     kire_fit_info info;
     float *w = fit_joints(&lm, NULL, &m, &info);

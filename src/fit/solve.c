@@ -67,7 +67,7 @@
  * a change between relabelled and not, against that turn's excess squared. */
 #define FACING_TURN (2 * M_PI / 3)
 #define FACING_RELABEL_COST 0.05
-#define FACING_CHANGE_COST 0.1
+#define FACING_CHANGE_COST 0.02
 /* The planted frames' weight when a foot's lock correction is smoothed (settle_correction). */
 #define SETTLE_HOLD 100.0
 

@@ -678,7 +678,7 @@ static void test_fit_straight_leg_does_not_snap(void **state)
     kire_skeleton sk;
     kire_error err;
     assert_int_equal(kire_skeleton_make(&b, &sk, &err), KIRE_OK);
-    double reach = b.thigh + b.shin, worst = 0, back = 1e9;
+    double reach = b.thigh + b.shin, worst = 0, back = 1e9, miss = 0;
     kire_frame_solver fs;
     memset(&fs, 0, sizeof fs);
     fs.ik = 1;
@@ -707,13 +707,15 @@ static void test_fit_straight_leg_does_not_snap(void **state)
         v3 knee = P[KIRE_J_LLEG];
         if (f > 0) worst = fmax(worst, len(sub(knee, last)));
         back = fmin(back, knee.z - 0.5 * (P[KIRE_J_LUPLEG].z + P[KIRE_J_LFOOT].z));
-        assert_true(len(sub(P[KIRE_J_LFOOT], T[27])) < 0.01); /* the ankle still reaches (within 1 cm) */
+        miss = fmax(miss, len(sub(P[KIRE_J_LFOOT], T[27])));
         last = knee;
     }
-    print_message("straight leg, target +-0.5 %% of its reach: the knee moves %.1f cm a frame at most, %.1f cm forward at least\n",
-                  100 * worst, 100 * back);
+    print_message("straight leg, target +-0.5 %% of its reach: the knee moves %.1f cm a frame at most, %.1f cm forward at least; "
+                  "the ankle %.1f mm from its target at most\n", 100 * worst, 100 * back, 1000 * miss);
+    kire_skeleton_free(&sk);
     assert_true(worst < 0.035);
     assert_true(back > 0);
+    assert_true(miss < 0.01); /* the ankle still reaches (within 1 cm) */
 }
 
 /* Mean horizontal speed of a joint over frames a..b (m/frame). */

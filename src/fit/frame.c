@@ -110,8 +110,8 @@ static v3 two_bone(v3 A, v3 E, v3 M, double l1, double l2, v3 normal, double sid
     if (dl > full) dl = full;
     if (dl < lo) dl = lo;
     *end = add(A, mul(u, dl));
-    v3 h = sub(M, A), last = cross(u, normal); /* the last frame's side of the middle joint */
-    v3 perp = add(sub(h, mul(u, dot(h, u))), mul(unit(sub(last, mul(u, dot(last, u)))), side_soft * (l1 + l2)));
+    v3 h = sub(M, A), last = unit(cross(u, normal)); /* the last frame's side of the middle joint */
+    v3 perp = add(sub(h, mul(u, dot(h, u))), mul(last, side_soft * (l1 + l2)));
     if (len(perp) < 1e-9) perp = cross(u, fabs(u.x) < 0.9 ? V(1, 0, 0) : V(0, 1, 0));
     perp = unit(perp);
     double a = (l1 * l1 - l2 * l2 + dl * dl) / (2 * dl), hh = sqrt(fmax(0, l1 * l1 - a * a));

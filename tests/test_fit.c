@@ -24,6 +24,8 @@ static double g_kick = -1;    /* s: when the right leg kicks forward (1.2 rad ou
 static double g_depth = 0;    /* m/s toward the camera (from 5 m away when non-zero) */
 static double g_tilt = 0;     /* radians: the camera pitched down */
 static double g_spin = -1;    /* s: when the person spins a full turn about the vertical (in 0.5 s); < 0 none */
+static double g_stance = 0;   /* m: each foot this much farther out to its side (the knees half as much) */
+static double g_switch = -1;  /* s: when the feet change sides (crossing in 0.2 s, as in a switch step); < 0 none */
 
 static void make_landmarks(kire_landmarks *lm, int n)
 {
@@ -73,6 +75,10 @@ static void make_landmarks(kire_landmarks *lm, int n)
         SETP(28, ax, ay, az);
         SETP(30, ax, ay - 0.05, az - 0.05);
         SETP(32, ax, ay - 0.08, az + 0.14);
+        double cross = g_switch >= 0 ? fmin(fmax((t - g_switch) / 0.2, 0), 1) : 0;
+        cross = cross * cross * (3 - 2 * cross);
+        for (int k = 25; k <= 32; k++) /* left (odd) and right legs apart by g_stance, mirrored across as `cross` goes to 1 */
+            P[k][0] = (P[k][0] + (k % 2 ? 1 : -1) * g_stance * (k <= 26 ? 0.5 : 1)) * (1 - 2 * cross);
         if (g_kick >= 0 && t >= g_kick && t < g_kick + 0.4) { /* the right leg swung forward about its hip */
             double a = 1.2 * sin(M_PI * (t - g_kick) / 0.4), ca = cos(a), sa = sin(a);
             for (int k = 26; k <= 32; k += 2) {
@@ -416,6 +422,58 @@ static void test_fit_turns_back_facing_flips(void **state)
     print_message("spin: %d frames relabelled, hips at most %.1f degrees off the landmarks' turn\n", fi.swaps_repaired, off * 180 / M_PI);
     assert_int_equal(fi.swaps_repaired, 0);
     assert_true(off < 30 * M_PI / 180);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+}
+
+/* Copies the left leg's points (world and image) onto the right's in frame f: both labels on one foot. */
+static void collapse_legs(kire_landmarks *lm, int f)
+{
+    for (int k = 25; k <= 31; k += 2) {
+        memcpy(&lm->world[((size_t)f * KIRE_POSE_N + k + 1) * 3], &lm->world[((size_t)f * KIRE_POSE_N + k) * 3], 3 * sizeof(float));
+        memcpy(&lm->image[((size_t)f * KIRE_POSE_N + k + 1) * 5], &lm->image[((size_t)f * KIRE_POSE_N + k) * 5], 5 * sizeof(float));
+    }
+}
+
+/* BlazePose losing the legs of someone standing wide (feet 0.6 m apart):
+ * both labels fall on one foot for two frames and come back exchanged for
+ * half a second (longer than the swap repair's window), then fall on one
+ * foot again and come right. The legs must come out where they stand. A
+ * real switch of the feet (crossing in 0.2 s, through the middle) must be
+ * left alone. */
+static void test_fit_relabels_lost_legs(void **state)
+{
+    (void)state;
+    kire_landmarks lm, bad;
+    g_stance = 0.2;
+    make_in_place(&lm, 90, &g_kick, -1);
+    make_in_place(&bad, 90, &g_kick, -1);
+    collapse_legs(&bad, 40), collapse_legs(&bad, 41);
+    for (int f = 42; f < 58; f++) swap_frame(&bad, f, 12, 16);
+    collapse_legs(&bad, 58);
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&bad, NULL, &m1, &i1);
+    double worst = 0;
+    for (size_t i = 46 * KIRE_J_COUNT; i < (size_t)54 * KIRE_J_COUNT; i++) worst = fmax(worst, joint_dist(w0, w1, i));
+    print_message("legs lost and swapped 16 frames: %d relabelled, largest joint difference %.4f m (frames 46-53)\n", i1.swaps_repaired, worst);
+    assert_int_equal(i0.swaps_repaired, 0);
+    assert_true(i1.swaps_repaired >= 16 && i1.swaps_repaired <= 19);
+    assert_true(worst < 0.01);
+    free(w0), free(w1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&lm), kire_landmarks_free(&bad);
+    /* The switch: nothing relabelled, and the left foot ends on the right. */
+    make_in_place(&lm, 90, &g_switch, 1.0);
+    kire_motion m;
+    kire_fit_info fi;
+    float *w = fit_joints(&lm, NULL, &m, &fi);
+    const float *la = &w[((size_t)80 * KIRE_J_COUNT + KIRE_J_LFOOT) * 3], *ra = &w[((size_t)80 * KIRE_J_COUNT + KIRE_J_RFOOT) * 3];
+    print_message("switch step: %d frames relabelled, left ankle %.2f m right of the right ankle after\n", fi.swaps_repaired, ra[0] - la[0]);
+    assert_int_equal(fi.swaps_repaired, 0);
+    assert_true(ra[0] - la[0] > 0.4);
+    g_stance = 0;
     free(w);
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
@@ -847,6 +905,7 @@ int main(void)
         cmocka_unit_test(test_fit_holds_long_gaps),
         cmocka_unit_test(test_fit_solves_shots_apart),
         cmocka_unit_test(test_fit_repairs_swaps_and_flips),
+        cmocka_unit_test(test_fit_relabels_lost_legs),
         cmocka_unit_test(test_fit_turns_back_facing_flips),
         cmocka_unit_test(test_fit_removes_jitter),
         cmocka_unit_test(test_fit_stands_leaning_landmarks_upright),

@@ -11,11 +11,13 @@
  *     jumps across the picture, and no stage below smooths across a cut):
  *     stretches where the body turns half round between two frames (faster
  *     than anyone turns: BlazePose mistaking front for back) are turned
- *     back, then a limb (or the whole body) whose labels swapped since the
- *     previous frame is swapped back; the world's up as the camera
- *     sees it, from the body's mean ankles-to-shoulders direction; each
- *     frame's root from a pinhole fit of the image landmarks against the
- *     world landmarks;
+ *     back; legs whose labels came back exchanged after BlazePose lost them
+ *     (told from where the feet were in the picture, wherever they lie
+ *     apart) are exchanged back; then a limb (or the whole body) whose
+ *     labels swapped since the previous frame is swapped back; the world's
+ *     up as the camera sees it, from the body's mean ankles-to-shoulders
+ *     direction; each frame's root from a pinhole fit of the image
+ *     landmarks against the world landmarks;
  *  3. the root's depth smoothed hard (it is the noisiest), then each point
  *     pulled toward its image ray (robust: a landmark far from its 3D
  *     estimate pulls less) so the skeleton lies on the video;
@@ -70,6 +72,13 @@
 #define FACING_CHANGE_COST 0.02
 /* The planted frames' weight when a foot's lock correction is smoothed (settle_correction). */
 #define SETTLE_HOLD 100.0
+/* The legs' labels are told only where they lie apart in the picture (the mean distance of
+ * knees, ankles, heels and toes, in body heights); a labelling follows on from the frame before
+ * (within LIMB_LINK_S seconds) as the same or swapped where the other costs 1 / LIMB_SWAP_RATIO
+ * times as much (relabel_legs). */
+#define LIMB_APART 0.15
+#define LIMB_SWAP_RATIO 0.25
+#define LIMB_LINK_S 0.3
 
 static const int swap_pairs[16][2] = {{1, 4}, {2, 5}, {3, 6}, {7, 8}, {9, 10}, {11, 12}, {13, 14}, {15, 16},
                                       {17, 18}, {19, 20}, {21, 22}, {23, 24}, {25, 26}, {27, 28}, {29, 30}, {31, 32}};
@@ -101,6 +110,7 @@ static void swap_labels(clip *c, int i, int group)
 }
 
 static int cmpd(const void *a, const void *b);
+static double body_pixels(const clip *c, double *buf);
 
 /* No second difference straddles a cut: a shot's motion is not smeared into the next. */
 static void break_at_cuts(const clip *c, double *lambda)
@@ -204,6 +214,86 @@ static int relabel_facing(clip *c, double *buf)
     for (int i = n - 1, s = cost[(n - 1) * 2 + 1] < cost[(n - 1) * 2]; i >= 0; s = from[i * 2 + s], i--)
         if (s && c->present[i]) swap_labels(c, i, 2), relabelled++;
     free(from);
+    return relabelled;
+}
+
+/* Whether a group's left and right points lie apart in the picture, on
+ * average LIMB_APART body heights or more (body_px: pixels). */
+static int limbs_apart(const clip *c, int group, int i, double body_px)
+{
+    double d = 0;
+    int m = 0;
+    for (int p = limb_group[group][0]; p < limb_group[group][1]; p++, m++) {
+        const float *l = c->px[i * N33 + swap_pairs[p][0]], *r = c->px[i * N33 + swap_pairs[p][1]];
+        d += hypot(l[0] - r[0], l[1] - r[1]);
+    }
+    return d / m / body_px >= LIMB_APART;
+}
+
+/* How far (squared image distances, summed) a group's points at frame i,
+ * labelled as given (e[0]) or swapped (e[1]), lie from where frame b puts
+ * them: standing where they were, or moving on at their speed from frame
+ * a = b - 1 when a >= 0; the nearer of the two. */
+static void limb_miss(const clip *c, int group, int a, int b, int i, double e[2])
+{
+    for (int s = 0; s < 2; s++) {
+        double still = 0, moving = 0;
+        for (int p = limb_group[group][0]; p < limb_group[group][1]; p++)
+            for (int side = 0; side < 2; side++) {
+                const float *x = c->px[b * N33 + swap_pairs[p][side]], *y = c->px[i * N33 + swap_pairs[p][s ? 1 - side : side]];
+                const float *w = a >= 0 ? c->px[a * N33 + swap_pairs[p][side]] : x;
+                double dx = y[0] - x[0], dy = y[1] - x[1], vx = (x[0] - w[0]) * (i - b), vy = (x[1] - w[1]) * (i - b);
+                still += dx * dx + dy * dy, moving += (dx - vx) * (dx - vx) + (dy - vy) * (dy - vy);
+            }
+        e[s] = fmin(still, moving);
+    }
+}
+
+enum { LINK_SAME, LINK_SWAP, LINK_NONE };
+
+/* Stage 2b. BlazePose swaps the legs for a stretch of frames, most of all
+ * where it loses them: both labels fall on one foot for a frame or two and
+ * come back exchanged, the feet standing where they were. Only the frames
+ * where the legs lie apart in the picture (limbs_apart) can tell: each is
+ * linked to the one before it (within LIMB_LINK_S, in one shot) as
+ * labelled the same way, or swapped, where one costs LIMB_SWAP_RATIO of
+ * the other or less (limb_miss); otherwise not linked. Along a chain of
+ * links the labels are known but for one choice, made by the majority of
+ * its frames (the labels are right most of the time): a doubtful link
+ * ends its chain, so no mistake reaches past it. Frames between two
+ * relabelled linked ones are relabelled too. Returns the frames relabelled. */
+static int relabel_legs(clip *c, double body_px)
+{
+    int n = c->n, gap = (int)lround(LIMB_LINK_S * c->fps), m = 0, relabelled = 0;
+    int *at = malloc((size_t)n * sizeof *at);
+    uint8_t *link = malloc((size_t)n * 2), *flip = link ? link + n : NULL;
+    if (!at || !link) return free(at), free(link), 0;
+    for (int i = 0; i < n; i++)
+        if (c->present[i] && limbs_apart(c, 1, i, body_px)) at[m++] = i;
+    for (int k = 0; k < m; k++) {
+        int b = k ? at[k - 1] : -1, i = at[k], linked = b >= 0 && i - b <= (gap > 1 ? gap : 1);
+        for (int j = b + 1; linked && j <= i; j++) linked = !c->cut[j];
+        link[k] = LINK_NONE;
+        if (!linked) continue;
+        int a = k >= 2 && at[k - 2] == b - 1 && link[k - 1] == LINK_SAME ? b - 1 : -1;
+        double e[2];
+        limb_miss(c, 1, a, b, i, e);
+        link[k] = e[1] < LIMB_SWAP_RATIO * e[0] ? LINK_SWAP : e[0] < LIMB_SWAP_RATIO * e[1] ? LINK_SAME : LINK_NONE;
+    }
+    for (int k = 0, j; k < m; k = j) { /* a chain: at[k..j) */
+        int swapped = 0;
+        flip[k] = 0;
+        for (j = k + 1; j < m && link[j] != LINK_NONE; j++) flip[j] = flip[j - 1] ^ (link[j] == LINK_SWAP), swapped += flip[j];
+        uint8_t minority = 2 * swapped > j - k;
+        for (int t = k; t < j; t++) flip[t] ^= minority;
+    }
+    for (int k = 0; k < m; k++) {
+        if (!flip[k]) continue;
+        int end = k + 1 < m && flip[k + 1] && link[k + 1] != LINK_NONE ? at[k + 1] : at[k] + 1;
+        for (int i = at[k]; i < end; i++)
+            if (c->present[i]) swap_labels(c, i, 1), relabelled++;
+    }
+    free(at), free(link);
     return relabelled;
 }
 
@@ -880,6 +970,7 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     }
     /* Stage 2 on hip-relative points (the root is not solved yet). */
     fi->swaps_repaired = relabel_facing(&c, buf);
+    fi->swaps_repaired += relabel_legs(&c, body_pixels(&c, buf));
     fi->swaps_repaired += repair_swaps(&c, buf);
     v3 up = o->upright ? upright_axis(&c) : V(0, -1, 0);
     solve_roots(&c, root, w);

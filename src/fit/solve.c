@@ -75,10 +75,12 @@
 /* The legs' labels are told only where they lie apart in the picture (the mean distance of
  * knees, ankles, heels and toes, in body heights); a labelling follows on from the frame before
  * (within LIMB_LINK_S seconds) as the same or swapped where the other costs 1 / LIMB_SWAP_RATIO
- * times as much (relabel_legs). */
+ * times as much; a chain of such links is relabelled only if it spans LIMB_CHAIN_S seconds and
+ * one labelling holds on three quarters of its frames or more (relabel_legs). */
 #define LIMB_APART 0.15
 #define LIMB_SWAP_RATIO 0.25
 #define LIMB_LINK_S 0.3
+#define LIMB_CHAIN_S 0.5
 
 static const int swap_pairs[16][2] = {{1, 4}, {2, 5}, {3, 6}, {7, 8}, {9, 10}, {11, 12}, {13, 14}, {15, 16},
                                       {17, 18}, {19, 20}, {21, 22}, {23, 24}, {25, 26}, {27, 28}, {29, 30}, {31, 32}};
@@ -258,10 +260,14 @@ enum { LINK_SAME, LINK_SWAP, LINK_NONE };
  * linked to the one before it (within LIMB_LINK_S, in one shot) as
  * labelled the same way, or swapped, where one costs LIMB_SWAP_RATIO of
  * the other or less (limb_miss); otherwise not linked. Along a chain of
- * links the labels are known but for one choice, made by the majority of
- * its frames (the labels are right most of the time): a doubtful link
- * ends its chain, so no mistake reaches past it. Frames between two
- * relabelled linked ones are relabelled too. Returns the frames relabelled. */
+ * links the labels are known but for one choice: the labelling that holds
+ * on at least three quarters of a chain spanning LIMB_CHAIN_S or more is
+ * taken (the labels are right most of the time, but not always: on the
+ * mocap dance at 35 degrees BlazePose has them wrong on 19 of 43 linked
+ * frames), and a chain too short or too evenly split is left as it is; a
+ * doubtful link ends its chain, so no mistake reaches past it. Frames
+ * between two relabelled linked ones are relabelled too. Returns the
+ * frames relabelled. */
 static int relabel_legs(clip *c, double body_px)
 {
     int n = c->n, gap = (int)lround(LIMB_LINK_S * c->fps), m = 0, relabelled = 0;
@@ -284,8 +290,9 @@ static int relabel_legs(clip *c, double body_px)
         int swapped = 0;
         flip[k] = 0;
         for (j = k + 1; j < m && link[j] != LINK_NONE; j++) flip[j] = flip[j - 1] ^ (link[j] == LINK_SWAP), swapped += flip[j];
-        uint8_t minority = 2 * swapped > j - k;
-        for (int t = k; t < j; t++) flip[t] ^= minority;
+        int n_chain = j - k, sure = at[j - 1] - at[k] + 1 >= LIMB_CHAIN_S * c->fps;
+        int as_first = sure && 4 * swapped <= n_chain, against_first = sure && 4 * swapped >= 3 * n_chain;
+        for (int t = k; t < j; t++) flip[t] = as_first ? flip[t] : against_first ? !flip[t] : 0;
     }
     for (int k = 0; k < m; k++) {
         if (!flip[k]) continue;

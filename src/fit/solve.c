@@ -11,9 +11,9 @@
  *     jumps across the picture, and no stage below smooths across a cut):
  *     stretches where the body turns half round between two frames (faster
  *     than anyone turns: BlazePose mistaking front for back) are turned
- *     back; legs whose labels came back exchanged after BlazePose lost them
- *     (told from where the feet were in the picture, wherever they lie
- *     apart) are exchanged back; then a limb (or the whole body) whose
+ *     back; stretches where BlazePose exchanged the legs' labels (told
+ *     from where the feet were in the picture, wherever they lie apart)
+ *     are exchanged back; then a limb (or the whole body) whose
  *     labels swapped since the previous frame is swapped back; the world's
  *     up as the camera sees it, from the body's mean ankles-to-shoulders
  *     direction; each frame's root from a pinhole fit of the image
@@ -253,9 +253,9 @@ static void limb_miss(const clip *c, int group, int a, int b, int i, double e[2]
 
 enum { LINK_SAME, LINK_SWAP, LINK_NONE };
 
-/* Stage 2b. BlazePose swaps the legs for a stretch of frames, most of all
- * where it loses them: both labels fall on one foot for a frame or two and
- * come back exchanged, the feet standing where they were. Only the frames
+/* Stage 2b. BlazePose swaps the legs for a stretch of frames, at once or
+ * where it loses them (both labels fall on one foot for a frame or two and
+ * come back exchanged), the feet standing where they were. Only the frames
  * where the legs lie apart in the picture (limbs_apart) can tell: each is
  * linked to the one before it (within LIMB_LINK_S, in one shot) as
  * labelled the same way, or swapped, where one costs LIMB_SWAP_RATIO of

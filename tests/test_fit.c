@@ -437,11 +437,12 @@ static void collapse_legs(kire_landmarks *lm, int f)
 }
 
 /* BlazePose losing the legs of someone standing wide (feet 0.6 m apart):
- * both labels fall on one foot for two frames and come back exchanged for
- * half a second (longer than the swap repair's window), then fall on one
- * foot again and come right. The legs must come out where they stand. A
- * real switch of the feet (crossing in 0.2 s, through the middle) must be
- * left alone. */
+ * both labels fall on one foot for two frames and come back exchanged, the
+ * hips with them, for half a second (longer than the swap repair's
+ * window), then fall on one foot again and come right. The legs must come
+ * out where they stand, on their own hips (relabelled legs alone would
+ * hang crossed from the swapped hips: 0.20 m off). A real switch of the
+ * feet (crossing in 0.2 s, through the middle) must be left alone. */
 static void test_fit_relabels_lost_legs(void **state)
 {
     (void)state;
@@ -450,7 +451,7 @@ static void test_fit_relabels_lost_legs(void **state)
     make_in_place(&lm, 90, &g_kick, -1);
     make_in_place(&bad, 90, &g_kick, -1);
     collapse_legs(&bad, 40), collapse_legs(&bad, 41);
-    for (int f = 42; f < 58; f++) swap_frame(&bad, f, 12, 16);
+    for (int f = 42; f < 58; f++) swap_frame(&bad, f, 11, 16); /* hips and legs, as BlazePose swaps them */
     collapse_legs(&bad, 58);
     kire_motion m0, m1;
     kire_fit_info i0, i1;

@@ -85,7 +85,7 @@
 static const int swap_pairs[16][2] = {{1, 4}, {2, 5}, {3, 6}, {7, 8}, {9, 10}, {11, 12}, {13, 14}, {15, 16},
                                       {17, 18}, {19, 20}, {21, 22}, {23, 24}, {25, 26}, {27, 28}, {29, 30}, {31, 32}};
 /* Limb groups that swap on their own, as ranges of swap_pairs. */
-static const int limb_group[3][2] = {{6, 11}, {12, 16}, {0, 16}}; /* arms, legs, whole body */
+static const int limb_group[4][2] = {{6, 11}, {12, 16}, {0, 16}, {11, 16}}; /* arms, legs, whole body, hips and legs */
 
 typedef struct clip {
     int n;                 /* source frames first..last */
@@ -266,8 +266,12 @@ enum { LINK_SAME, LINK_SWAP, LINK_NONE };
  * mocap dance at 35 degrees BlazePose has them wrong on 19 of 43 linked
  * frames), and a chain too short or too evenly split is left as it is; a
  * doubtful link ends its chain, so no mistake reaches past it. Frames
- * between two relabelled linked ones are relabelled too. Returns the
- * frames relabelled. */
+ * between two relabelled linked ones are relabelled too. The hips are
+ * relabelled with the legs: BlazePose's world landmarks keep the legs on
+ * their hips' sides even when it swaps them, so legs exchanged alone would
+ * cross (on the mocap dance from the front 14 frames with the knees and
+ * ankles 10 cm or more past each other along the pelvis; 0 in the truth).
+ * Returns the frames relabelled. */
 static int relabel_legs(clip *c, double body_px)
 {
     int n = c->n, gap = (int)lround(LIMB_LINK_S * c->fps), m = 0, relabelled = 0;
@@ -298,7 +302,7 @@ static int relabel_legs(clip *c, double body_px)
         if (!flip[k]) continue;
         int end = k + 1 < m && flip[k + 1] && link[k + 1] != LINK_NONE ? at[k + 1] : at[k] + 1;
         for (int i = at[k]; i < end; i++)
-            if (c->present[i]) swap_labels(c, i, 1), relabelled++;
+            if (c->present[i]) swap_labels(c, i, 3), relabelled++;
     }
     free(at), free(link);
     return relabelled;

@@ -448,8 +448,7 @@ static void test_fit_relabels_lost_legs(void **state)
     (void)state;
     kire_landmarks lm, bad;
     g_stance = 0.2;
-    make_in_place(&lm, 90, &g_kick, -1);
-    make_in_place(&bad, 90, &g_kick, -1);
+    make_standing_pair(&lm, &bad, 90);
     collapse_legs(&bad, 40), collapse_legs(&bad, 41);
     for (int f = 42; f < 58; f++) swap_frame(&bad, f, 11, 16); /* hips and legs, as BlazePose swaps them */
     collapse_legs(&bad, 58);

@@ -1199,7 +1199,9 @@ KIRE_API extern const char *const kire_score_joint_names[KIRE_SCORE_J];
 
 /* A joint track in the camera's axes (x right, y down, z forward, metres):
  * pos[F][16][3], valid[f] = 0 where the source has no data; up and floor_h
- * give the floor when has_floor. Release with kire_track3d_free. */
+ * give the floor when has_floor, and foot_low[F][2] then the height over
+ * the floor (m) of each foot's (left, right) lowest point: its ankle, toes
+ * and toe tips. Release with kire_track3d_free. */
 typedef struct kire_track3d {
     int n_frames;
     double fps;
@@ -1208,6 +1210,7 @@ typedef struct kire_track3d {
     int has_floor;
     double up[3];
     double floor_h;        /* floor height along up (m) */
+    float *foot_low;       /* [F][2], with has_floor (NULL: penetration and floating are NaN) */
 } kire_track3d;
 
 /* Releases t's arrays and zeroes it. */
@@ -1222,7 +1225,9 @@ typedef struct kire_score {
     double jitter_mm;          /* mean |jerk| of the prediction, mm/frame^3 */
     double jitter_true_mm;     /* the same for the truth */
     double foot_slide_mm;      /* mean horizontal speed of predicted ankles in true contacts, mm/frame */
-    double penetration_mm, floating_mm; /* predicted lowest foot below / above the floor in true contacts */
+    double penetration_mm;     /* depth of the predicted foot's lowest point under its floor in true contacts, mm */
+    double floating_mm;        /* in true contacts, the predicted foot's lowest point's height over its planted
+                                  height (the 5th percentile over the clip) beyond the true foot's, mm */
     double bone_std_mm;        /* mean over bones of the std of their length */
     double hand_peak_ratio;    /* fastest wrist speed (pelvis-relative) of the prediction over the truth's */
     int swapped_frames;        /* frames whose arms or legs lie on the truth's other side: the elbows and wrists

@@ -3,7 +3,8 @@
  * tracks score 0; an offset, a rotation and a scale leave the aligned
  * errors at 0 while MPJPE sees the rotation; alternating noise gives the
  * expected acceleration error; constant bones have zero spread; frames with
- * the arms or legs swapped are counted.
+ * the arms or legs swapped are counted; a foot under the floor and a foot
+ * lifted in contact are told apart from a skeleton with higher toes.
  */
 #include "test_util.h"
 
@@ -17,6 +18,7 @@ static void make(kire_track3d *t, int F)
     t->pos = calloc((size_t)F * KIRE_SCORE_J * 3, sizeof(float));
     t->valid = malloc((size_t)F);
     memset(t->valid, 1, (size_t)F);
+    t->foot_low = calloc((size_t)F * 2, sizeof(float));
     for (int f = 0; f < F; f++)
         for (int j = 0; j < KIRE_SCORE_J; j++) {
             float *p = &t->pos[((size_t)f * KIRE_SCORE_J + j) * 3];
@@ -121,12 +123,50 @@ static void test_jitter_and_bones(void **state)
     kire_track3d_free(&b);
 }
 
+/* Penetration: the predicted foot's lowest point under its floor, absolute;
+ * floating: its height over its own planted height beyond the truth's, so a
+ * skeleton whose toes sit higher over the sole is not counted as floating.
+ * The truth's feet stand (planted, 2 cm over the floor) on every frame. */
+static void test_floor_contacts(void **state)
+{
+    (void)state;
+    kire_track3d a, b;
+    make(&a, 40);
+    make(&b, 40);
+    a.has_floor = b.has_floor = 1;
+    a.up[1] = b.up[1] = -1; /* camera axes: y down */
+    a.floor_h = b.floor_h = 0.2;
+    for (int f = 0; f < 40; f++) a.foot_low[f * 2] = a.foot_low[f * 2 + 1] = 0.02f;
+    kire_score s;
+    kire_error err;
+    /* The prediction's feet planted on its floor (0; the truth's 2 cm over theirs); its left foot
+     * 4 mm under the floor on frames 30-31 and lifted 3 cm on 32-39. */
+    for (int f = 30; f < 40; f++) b.foot_low[f * 2] = f < 32 ? -0.004f : 0.03f;
+    assert_int_equal(kire_score_tracks(&b, &a, &s, &err), KIRE_OK);
+    /* 39 frames (each after a first) x 2 feet in contact. */
+    assert_near(s.penetration_mm, 2 * 4.0 / 78, 1e-3);
+    assert_near(s.floating_mm, 8 * 30.0 / 78, 1e-3);
+    /* Another skeleton, its feet' lowest points 5 cm higher over the floor when planted: not floating. */
+    for (int f = 0; f < 40; f++) b.foot_low[f * 2] = b.foot_low[f * 2 + 1] = 0.05f;
+    assert_int_equal(kire_score_tracks(&b, &a, &s, &err), KIRE_OK);
+    assert_near(s.penetration_mm, 0, 1e-6);
+    assert_near(s.floating_mm, 0, 1e-4);
+    /* Without the feet's lowest points (a caller's own track): not measured. */
+    free(b.foot_low);
+    b.foot_low = NULL;
+    assert_int_equal(kire_score_tracks(&b, &a, &s, &err), KIRE_OK);
+    assert_true(isnan(s.penetration_mm) && isnan(s.floating_mm));
+    kire_track3d_free(&a);
+    kire_track3d_free(&b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_identical_and_aligned),
         cmocka_unit_test(test_jitter_and_bones),
         cmocka_unit_test(test_swapped_frames),
+        cmocka_unit_test(test_floor_contacts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -30,6 +30,7 @@ void kire_track3d_free(kire_track3d *t)
     if (!t) return;
     free(t->pos);
     free(t->valid);
+    free(t->foot_low);
     memset(t, 0, sizeof *t);
 }
 
@@ -38,7 +39,8 @@ static kire_status track_alloc(kire_track3d *t, int n, double fps, kire_error *e
     memset(t, 0, sizeof *t);
     t->pos = calloc((size_t)(n ? n : 1) * KIRE_SCORE_J * 3, sizeof(float));
     t->valid = calloc((size_t)(n ? n : 1), 1);
-    if (!t->pos || !t->valid) {
+    t->foot_low = calloc((size_t)(n ? n : 1) * 2, sizeof(float));
+    if (!t->pos || !t->valid || !t->foot_low) {
         kire_track3d_free(t);
         return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     }
@@ -131,6 +133,21 @@ static double standing_height(const kire_track3d *gt, int F, int a)
     return r;
 }
 
+/* A foot's planted height: the 5th percentile of its lowest point's height over the floor. */
+static double planted_low(const kire_track3d *t, int F, int side)
+{
+    double *h = malloc((size_t)(F > 0 ? F : 1) * sizeof *h), r = 0;
+    int m = 0;
+    for (int f = 0; h && f < F; f++)
+        if (t->valid[f]) h[m++] = t->foot_low[(size_t)f * 2 + side];
+    if (m) {
+        qsort(h, (size_t)m, sizeof *h, cmp_double);
+        r = h[m / 20];
+    }
+    free(h);
+    return r;
+}
+
 /* Fastest central-difference speed of a wrist relative to the pelvis over frames with valid neighbours. */
 static double peak_speed(const kire_track3d *t, const kire_track3d *other, int F, int j)
 {
@@ -192,8 +209,12 @@ kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, ki
     if (F < 1) return kire_error_set(err, KIRE_ERR_ARG, "nothing to compare");
     double mp = 0, pa = 0, acc = 0, jit = 0, jitg = 0, slide = 0, pen = 0, flo = 0;
     long n = 0, na = 0, nj = 0, ns = 0;
-    double stand[2];
-    for (int side = 0; side < 2; side++) stand[side] = standing_height(gt, F, side ? S_RANK : S_LANK);
+    double stand[2], plant_p[2] = {0, 0}, plant_g[2] = {0, 0};
+    int feet = gt->has_floor && pr->has_floor && gt->foot_low && pr->foot_low; /* penetration and floating measurable */
+    for (int side = 0; side < 2; side++) {
+        stand[side] = standing_height(gt, F, side ? S_RANK : S_LANK);
+        if (feet) plant_p[side] = planted_low(pr, F, side), plant_g[side] = planted_low(gt, F, side);
+    }
     for (int f = 0; f < F; f++) {
         if (!pr->valid[f] || !gt->valid[f]) continue;
         double x[KIRE_SCORE_J][3], y[KIRE_SCORE_J][3], xa[KIRE_SCORE_J][3];
@@ -248,11 +269,11 @@ kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, ki
                 const double *up = pr->has_floor ? pr->up : gt->up;
                 double vp_up = dp[0] * up[0] + dp[1] * up[1] + dp[2] * up[2];
                 slide += sqrt(fmax(0, dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2] - vp_up * vp_up));
-                if (pr->has_floor) {
-                    double hp = P(pr, f, a)[0] * up[0] + P(pr, f, a)[1] * up[1] + P(pr, f, a)[2] * up[2] - pr->floor_h;
-                    double d = hp - hg; /* predicted ankle height minus the true one, in contact */
-                    if (d < 0) pen += -d;
-                    else flo += d;
+                if (feet) { /* the foot's lowest point: under the floor, or higher over its planted height than the truth's */
+                    double lp = pr->foot_low[(size_t)f * 2 + side], lg = gt->foot_low[(size_t)f * 2 + side];
+                    if (lp < 0) pen += -lp;
+                    double d = (lp - plant_p[side]) - (lg - plant_g[side]);
+                    if (d > 0) flo += d;
                 }
                 ns++;
             }
@@ -266,8 +287,8 @@ kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, ki
     o->jitter_mm = na ? 1000 * jit / na : NAN;
     o->jitter_true_mm = na ? 1000 * jitg / na : NAN;
     o->foot_slide_mm = ns ? 1000 * slide / ns : NAN;
-    o->penetration_mm = ns && pr->has_floor ? 1000 * pen / ns : NAN;
-    o->floating_mm = ns && pr->has_floor ? 1000 * flo / ns : NAN;
+    o->penetration_mm = ns && feet ? 1000 * pen / ns : NAN;
+    o->floating_mm = ns && feet ? 1000 * flo / ns : NAN;
     double bs = 0;
     int nb = (int)(sizeof bones / sizeof bones[0]);
     for (int b = 0; b < nb; b++) {
@@ -323,6 +344,37 @@ static int name_index(const char *nm)
     return -1;
 }
 
+/* Whether s contains w (lower case), ignoring case. */
+static int contains_word(const char *s, const char *w)
+{
+    for (size_t n = strlen(w); *s; s++)
+        if (!strncasecmp(s, w, n)) return 1;
+    return 0;
+}
+
+/* Whether a truth joint belongs to the given foot: "LeftFoot", "LeftToeBase", "LeftToeTip" (a Mixamo prefix allowed). */
+static int is_foot_point(const char *nm, int side)
+{
+    const char *c = strrchr(nm, ':'), *pre = side ? "Right" : "Left";
+    if (c) nm = c + 1;
+    return !strncasecmp(nm, pre, strlen(pre)) && (contains_word(nm, "foot") || contains_word(nm, "toe"));
+}
+
+/* foot_low of a truth file: each foot's lowest joint (world Y up) over the floor. */
+static void truth_feet(const kire_json *names, const kire_json *fr, double floor_y, kire_track3d *t)
+{
+    for (size_t f = 0; f < fr->n; f++) {
+        const kire_json *jt = kire_json_get(&fr->child[f], "joints");
+        for (int side = 0; side < 2; side++) {
+            double lo = INFINITY;
+            for (size_t i = 0; i < names->n; i++)
+                if (names->child[i].string && is_foot_point(names->child[i].string, side))
+                    lo = fmin(lo, kire_json_num(kire_json_at(kire_json_at(jt, i), 1), INFINITY) - floor_y);
+            t->foot_low[f * 2 + side] = isfinite(lo) ? (float)lo : 0;
+        }
+    }
+}
+
 kire_status kire_track3d_from_truth(const char *path, kire_track3d *t, kire_error *err)
 {
     kire_json *j;
@@ -369,12 +421,32 @@ kire_status kire_track3d_from_truth(const char *path, kire_track3d *t, kire_erro
     }
     /* The world's up (Y) in camera axes, and the floor (Y = floor_y, default 0) along it. */
     t->has_floor = 1;
+    truth_feet(names, fr, kire_json_num(kire_json_get(j, "floor_y"), 0), t);
     for (int r = 0; r < 3; r++) t->up[r] = Rm[r][1];
     double fl[3] = {-cp[0], kire_json_num(kire_json_get(j, "floor_y"), 0) - cp[1], -cp[2]}, q[3];
     for (int r = 0; r < 3; r++) q[r] = Rm[r][0] * fl[0] + Rm[r][1] * fl[1] + Rm[r][2] * fl[2];
     t->floor_h = t->up[0] * q[0] + t->up[1] * q[1] + t->up[2] * q[2];
     kire_json_free(j);
     return KIRE_OK;
+}
+
+/* foot_low of a BVH (Y up, the floor at 0): each foot joint's lowest point, itself, a descendant or an End Site. */
+static void bvh_feet(const kire_skeleton *sk, int F, int lfoot, int rfoot, const float *wp, const float *ep, kire_track3d *t)
+{
+    const int J = sk->n_joints;
+    for (int f = 0; f < F; f++)
+        for (int side = 0; side < 2; side++) {
+            int foot = side ? rfoot : lfoot;
+            double lo = INFINITY;
+            for (int j = 0; j < J; j++) {
+                int a = j;
+                while (a >= 0 && a != foot) a = sk->parent[a];
+                if (a != foot) continue;
+                lo = fmin(lo, wp[((size_t)f * J + j) * 3 + 1]);
+                if (sk->has_end[j]) lo = fmin(lo, ep[((size_t)f * J + j) * 3 + 1]);
+            }
+            t->foot_low[(size_t)f * 2 + side] = (float)lo;
+        }
 }
 
 kire_status kire_track3d_from_bvh(const char *path, kire_track3d *t, kire_error *err)
@@ -395,18 +467,17 @@ kire_status kire_track3d_from_bvh(const char *path, kire_track3d *t, kire_error 
                                   kire_score_joint_names[k]);
         }
     const int J = m.skel.n_joints;
-    float *wp = malloc((size_t)m.n_frames * J * 3 * sizeof(float));
-    if (!wp || (st = track_alloc(t, m.n_frames, 1 / m.frame_time, err))) {
-        free(wp);
+    size_t fj = (size_t)m.n_frames * J;
+    float *wp = malloc(fj * 3 * sizeof(float)), *wr = malloc(fj * 4 * sizeof(float)), *ep = malloc(fj * 3 * sizeof(float));
+    if (!wp || !wr || !ep || (st = track_alloc(t, m.n_frames, 1 / m.frame_time, err))) {
+        free(wp), free(wr), free(ep);
         kire_motion_free(&m);
         return st ? st : kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     }
-    if (kire_motion_fk(&m, wp, NULL)) {
-        free(wp);
-        kire_motion_free(&m);
-        kire_track3d_free(t);
-        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
-    }
+    kire_motion_fk(&m, wp, wr);
+    kire_motion_fk_ends(&m, wp, wr, ep);
+    bvh_feet(&m.skel, m.n_frames, map[S_LANK], map[S_RANK], wp, ep, t);
+    free(wr), free(ep);
     for (int f = 0; f < m.n_frames; f++) {
         for (int k = 0; k < KIRE_SCORE_J; k++) {
             if (k == S_SPINE) continue;

@@ -867,6 +867,64 @@ static void test_fit_plants_feet_and_keeps_jumps(void **state)
     g_walk = 0.5, g_jump[0] = g_jump[1] = 0;
 }
 
+/* The lowest toe tip (End Site of either toe joint) of frame f, Y (m). */
+static double toe_tip_y(const kire_motion *m, const float *wp, const float *wr, int f)
+{
+    double lo = INFINITY;
+    for (int t = 0; t < 2; t++) {
+        int j = t ? KIRE_J_RTOE : KIRE_J_LTOE;
+        size_t i = (size_t)f * m->skel.n_joints + j;
+        float v[3];
+        kire_quat_rotate(&wr[i * 4], m->skel.end_offset[j], v);
+        lo = fmin(lo, wp[i * 3 + 1] + v[1]);
+    }
+    return lo;
+}
+
+/* BlazePose shortens a foot that points down and toward the camera: for a
+ * third of a second its toe point comes to 0.3 of the way from the ankle,
+ * across and in depth, at its own height. The skeleton's foot
+ * keeps its length, and aimed the same way its toes went into the floor;
+ * they must stay over it (the toe point's 1.5 cm, as the targets keep),
+ * tipped up about the ankle, which stays where it was. */
+static void test_fit_keeps_toes_over_the_floor(void **state)
+{
+    (void)state;
+    kire_landmarks lm, bad;
+    make_standing_pair(&lm, &bad, 90);
+    for (int f = 40; f < 50; f++)
+        for (int side = 0; side < 2; side++) {
+            int an = side ? KIRE_LM_RIGHT_ANKLE : KIRE_LM_LEFT_ANKLE, toe = side ? KIRE_LM_RIGHT_FOOT_INDEX : KIRE_LM_LEFT_FOOT_INDEX;
+            float *wa = &bad.world[((size_t)f * KIRE_POSE_N + an) * 3], *wt = &bad.world[((size_t)f * KIRE_POSE_N + toe) * 3];
+            float *ia = &bad.image[((size_t)f * KIRE_POSE_N + an) * 5], *it = &bad.image[((size_t)f * KIRE_POSE_N + toe) * 5];
+            for (int c = 0; c < 3; c += 2) wt[c] = wa[c] + 0.3f * (wt[c] - wa[c]); /* across and in depth; its height kept */
+            it[0] = ia[0] + 0.3f * (it[0] - ia[0]);
+        }
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&bad, NULL, &m1, &i1);
+    size_t fj = (size_t)m1.n_frames * KIRE_J_COUNT;
+    float *r1 = malloc(fj * 4 * sizeof(float));
+    kire_motion_fk(&m1, w1, r1);
+    double lowest = INFINITY, ankle = 0;
+    for (int f = 0; f < m1.n_frames; f++) {
+        lowest = fmin(lowest, toe_tip_y(&m1, w1, r1, f));
+        for (int j = KIRE_J_LFOOT; j <= KIRE_J_RFOOT; j += KIRE_J_RFOOT - KIRE_J_LFOOT) {
+            size_t i = ((size_t)f * KIRE_J_COUNT + j) * 3 + 1;
+            ankle = fmax(ankle, fabs(w1[i] - w0[i]));
+        }
+    }
+    double tip45 = toe_tip_y(&m1, w1, r1, 45);
+    print_message("foreshortened feet: lowest toe tip %.4f m (frame 45: %.4f), ankles' heights within %.4f m of the clean fit's\n", lowest,
+                  tip45, ankle);
+    assert_true(lowest > KIRE_HEEL_ABOVE_SOLE - 0.001);
+    assert_true(tip45 < KIRE_HEEL_ABOVE_SOLE + 0.01); /* tipped up onto the floor, not lifted over it */
+    assert_true(ankle < 0.003);
+    free(w0), free(w1), free(r1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&lm), kire_landmarks_free(&bad);
+}
+
 static void test_convert_shared_clips(void **state)
 {
     (void)state;
@@ -915,6 +973,7 @@ int main(void)
         cmocka_unit_test(test_fit_straight_leg_does_not_snap),
         cmocka_unit_test(test_fit_plants_feet_and_keeps_jumps),
         cmocka_unit_test(test_fit_swinging_foot_toward_camera),
+        cmocka_unit_test(test_fit_keeps_toes_over_the_floor),
         cmocka_unit_test(test_convert_shared_clips),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);

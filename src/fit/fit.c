@@ -333,6 +333,7 @@ static kire_status clip_samples(const kire_landmarks *lm, int first, int last, c
         kire_frame_solver fs;
         memset(&fs, 0, sizeof fs);
         fs.ik = 1;
+        fs.floor = 1;
         for (int i = 0; i < n; i++) {
             kire_fit_solve_frame(&T[(size_t)i * KIRE_POSE_N], sk, &fs, &S->W[(size_t)i * KIRE_J_COUNT], P);
             S->root[i] = P[KIRE_J_HIPS];

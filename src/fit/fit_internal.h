@@ -47,10 +47,15 @@ static inline v3 kire_foot_dir0(void) { return unit(V(0, -0.45, 1)); }
 /* Rotation taking the rest frame (d0 primary, s0 secondary) onto (d, s). */
 m3 kire_fit_align(v3 d0, v3 s0, v3 d, v3 s);
 
+/* BlazePose's heel point is on the back of the heel, above the sole (m);
+ * its toe point lies as high over a planted sole. */
+#define KIRE_HEEL_ABOVE_SOLE 0.015
+
 /* Per-frame pose solver state: the previous frame's twist references. */
 typedef struct kire_frame_solver {
     int have_prev;
     int ik;                      /* 1: limbs reach their wrist/ankle targets by two-bone IK */
+    int floor;                   /* 1: the targets stand on the floor Y = 0 and the toe tips stay over it */
     v3 prev_ref[KIRE_J_COUNT];
 } kire_frame_solver;
 

@@ -146,6 +146,23 @@ static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
     }
 }
 
+/* The foot's aim (ankle P toward the toe target) tipped up where the toe
+ * tip, reach metres along it, would sink under the floor: the tip stays
+ * KIRE_HEEL_ABOVE_SOLE over Y = 0 (at most a level foot); the heading is
+ * kept, or taken from fwd where the aim is straight down. A skeleton's
+ * foot is longer than a foreshortened landmark foot, and aimed down at the
+ * same angle its toes went into the floor. */
+static v3 toe_over_floor(v3 aim, v3 P, double reach, v3 fwd)
+{
+    v3 d = unit(aim);
+    double ymin = fmin((KIRE_HEEL_ABOVE_SOLE - P.y) / reach, 0);
+    if (d.y >= ymin) return aim;
+    v3 h = V(d.x, 0, d.z);
+    if (dot(h, h) < 1e-8) h = V(fwd.x, 0, fwd.z);
+    if (dot(h, h) < 1e-8) return aim;
+    return add(mul(unit(h), sqrt(1 - ymin * ymin)), V(0, ymin, 0));
+}
+
 static void solve_legs(const v3 *T, const kire_skeleton *s, kire_frame_solver *st, m3 *W, v3 *P)
 {
     v3 lateral = mv(&W[KIRE_J_HIPS], V(1, 0, 0));
@@ -171,7 +188,14 @@ static void solve_legs(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
         CHILD(up, leg);
         W[leg] = kire_fit_align(V(0, -1, 0), V(1, 0, 0), sub(an, P[leg]), n);
         CHILD(leg, foot);
-        W[foot] = kire_fit_align(kire_foot_dir0(), V(1, 0, 0), sub(t_toe, P[foot]), mv(&W[leg], V(1, 0, 0)));
+        v3 aim = sub(t_toe, P[foot]);
+        if (st->floor) {
+            double reach = sqrt(dot(OFF(toe), OFF(toe))) + sqrt(s->end_offset[toe][0] * s->end_offset[toe][0] +
+                                                                 s->end_offset[toe][1] * s->end_offset[toe][1] +
+                                                                 s->end_offset[toe][2] * s->end_offset[toe][2]);
+            aim = toe_over_floor(aim, P[foot], reach, mv(&W[leg], V(0, 0, 1)));
+        }
+        W[foot] = kire_fit_align(kire_foot_dir0(), V(1, 0, 0), aim, mv(&W[leg], V(1, 0, 0)));
         CHILD(foot, toe);
         W[toe] = W[foot];
     }

@@ -41,8 +41,6 @@
 #include <string.h>
 
 #define N33 KIRE_POSE_N
-/* BlazePose's heel point is on the back of the heel, above the sole (m). */
-#define KIRE_HEEL_ABOVE_SOLE 0.015
 /* Cutoff (Hz) of the root trajectory, and of the body's following its planted feet
  * (slow: each new contact's anchor carries its own depth error). */
 #define ROOT_MAX_HZ 3.0

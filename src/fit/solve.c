@@ -49,8 +49,14 @@
  * and the head's: BlazePose's legs tremble most, and a foot that trembles
  * cannot be seen to stand still (the contacts). Faster, it rises to the
  * arms' at twice smooth_speed (adaptive_lambda): a kick is no tremble, and
- * keeps its peak speed. */
-#define LEG_MAX_SHARE (2.0 / 3.0)
+ * keeps its peak speed. Over the 15 ground-truth clips, from 2/3 down to
+ * 0.45 the feet slide less, tremble less and float less at every step, and
+ * PA-MPJPE rises, slowly to 0.55 and faster below it (README, step 5). */
+#define LEG_MAX_SHARE 0.55
+/* The speed that sets the legs' cutoff is read through a first pass at
+ * this share of the arms' (at LEG_MAX_SHARE's own, a 7 m/s kick read
+ * slower, and was smoothed to 70 % of its peak speed). */
+#define LEG_SPEED_SHARE (2.0 / 3.0)
 /* A foot moving in the picture this many times faster than the other, and faster than SWING_ON
  * (body heights a second; SWING_OFF to let a planted one go), is swinging (detect_contact). */
 #define SWING_RATIO 2.5
@@ -451,9 +457,9 @@ static void track_speed(double *const x[3], int n, double fps, double *speed)
 }
 
 /* Smooths a 3-D track (n samples, stride in v3s) in place: a first pass at
- * the highest cutoff gives the speed, the second uses the adaptive cutoff. */
+ * speed_hz gives the speed, the second uses the adaptive cutoff. */
 static void smooth_track(const clip *c, v3 *track, size_t stride, const double *w, const kire_fit_opts *o, double fast_hz,
-                         double *buf)
+                         double speed_hz, double *buf)
 {
     int n = c->n;
     double fps = c->fps;
@@ -464,7 +470,7 @@ static void smooth_track(const clip *c, v3 *track, size_t stride, const double *
         y[1][i] = track[i * stride].y;
         y[2][i] = track[i * stride].z;
     }
-    double l0 = kire_smooth_lambda(0.5 * o->smooth_max_hz, fps);
+    double l0 = kire_smooth_lambda(speed_hz, fps);
     for (int i = 0; i < n; i++) lambda[i] = l0;
     break_at_cuts(c, lambda);
     kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0.05, 0, 2, x, work);
@@ -488,7 +494,7 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
     kire_fit_opts ro = *o; /* the body's centre moves smoothly: at most 3 Hz, however fast */
     ro.smooth_max_hz = fmin(o->smooth_max_hz, ROOT_MAX_HZ);
     ro.smooth_min_hz = fmin(o->smooth_min_hz, ro.smooth_max_hz);
-    smooth_track(c, root, 1, w, &ro, ro.smooth_max_hz, buf);
+    smooth_track(c, root, 1, w, &ro, ro.smooth_max_hz, 0.5 * ro.smooth_max_hz, buf);
     kire_fit_opts lo = *o;
     lo.smooth_max_hz = LEG_MAX_SHARE * o->smooth_max_hz;
     lo.smooth_min_hz = fmin(o->smooth_min_hz, lo.smooth_max_hz);
@@ -497,7 +503,8 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
             rel[i] = sub(c->P[i * N33 + k], hip[i]);
             w[i] = c->present[i] ? 0.2 + 0.8 * c->vis[i * N33 + k] : 0;
         }
-        smooth_track(c, rel, 1, w, k >= KIRE_LM_LEFT_KNEE ? &lo : o, o->smooth_max_hz, buf);
+        int leg = k >= KIRE_LM_LEFT_KNEE;
+        smooth_track(c, rel, 1, w, leg ? &lo : o, o->smooth_max_hz, 0.5 * (leg ? LEG_SPEED_SHARE : 1) * o->smooth_max_hz, buf);
         for (int i = 0; i < n; i++) c->P[i * N33 + k] = rel[i];
     }
     for (int i = 0; i < n; i++)

@@ -9,6 +9,7 @@
 #include "test_util.h"
 
 #include "kire.h"
+#include "kire/motion.h"
 
 static void make(kire_track3d *t, int F)
 {
@@ -160,6 +161,37 @@ static void test_floor_contacts(void **state)
     kire_track3d_free(&b);
 }
 
+/* A BVH's feet: the lowest of the foot joint, its descendants and their End
+ * Sites. Kire's demo BVH in its rest pose (every rotation nought), hips
+ * 1 m up: the toe tip is lowest, at 1 m plus the chain's offsets. */
+static void test_bvh_feet(void **state)
+{
+    (void)state;
+    kire_motion m;
+    kire_error err;
+    assert_int_equal(kire_bvh_read(KIRE_SOURCE_DIR "/fuzz/corpus/bvh/kire_demo.bvh", NULL, &m, &err), KIRE_OK);
+    const int J = m.skel.n_joints;
+    for (int j = 0; j < J; j++) kire_quat_identity(&m.local_rot[j * 4]);
+    m.local_pos[1] = 1.0f;
+    double expect = 1.0;
+    int toe = kire_skeleton_find(&m.skel, "LeftToeBase");
+    assert_true(toe > 0 && m.skel.has_end[toe]);
+    for (int j = toe; j > 0; j = m.skel.parent[j]) expect += m.skel.offset[j][1];
+    expect += m.skel.end_offset[toe][1];
+    char path[512];
+    snprintf(path, sizeof path, "%s/rest.bvh", test_tmpdir());
+    kire_bvh_write_opts wo = {0, 1};
+    assert_int_equal(kire_bvh_write(path, &m, &wo, &err), KIRE_OK);
+    kire_track3d t;
+    assert_int_equal(kire_track3d_from_bvh(path, &t, &err), KIRE_OK);
+    print_message("rest pose: left foot's lowest point %.4f m, the chain's offsets say %.4f\n", t.foot_low[0], expect);
+    assert_true(expect > 0.01 && expect < 0.2);
+    assert_near(t.foot_low[0], expect, 1e-4);
+    assert_near(t.foot_low[1], expect, 1e-4); /* the skeleton is symmetric */
+    kire_track3d_free(&t);
+    kire_motion_free(&m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -167,6 +199,7 @@ int main(void)
         cmocka_unit_test(test_jitter_and_bones),
         cmocka_unit_test(test_swapped_frames),
         cmocka_unit_test(test_floor_contacts),
+        cmocka_unit_test(test_bvh_feet),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

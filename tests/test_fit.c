@@ -867,18 +867,10 @@ static void test_fit_plants_feet_and_keeps_jumps(void **state)
     g_walk = 0.5, g_jump[0] = g_jump[1] = 0;
 }
 
-/* The lowest toe tip (End Site of either toe joint) of frame f, Y (m). */
-static double toe_tip_y(const kire_motion *m, const float *wp, const float *wr, int f)
+/* The lowest toe tip (End Site of either toe joint) of frame f, Y (m); ep from kire_motion_fk_ends. */
+static double toe_tip_y(const float *ep, int f)
 {
-    double lo = INFINITY;
-    for (int t = 0; t < 2; t++) {
-        int j = t ? KIRE_J_RTOE : KIRE_J_LTOE;
-        size_t i = (size_t)f * m->skel.n_joints + j;
-        float v[3];
-        kire_quat_rotate(&wr[i * 4], m->skel.end_offset[j], v);
-        lo = fmin(lo, wp[i * 3 + 1] + v[1]);
-    }
-    return lo;
+    return fmin(ep[((size_t)f * KIRE_J_COUNT + KIRE_J_LTOE) * 3 + 1], ep[((size_t)f * KIRE_J_COUNT + KIRE_J_RTOE) * 3 + 1]);
 }
 
 /* BlazePose shortens a foot that points down and toward the camera: for a
@@ -904,23 +896,24 @@ static void test_fit_keeps_toes_over_the_floor(void **state)
     kire_fit_info i0, i1;
     float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&bad, NULL, &m1, &i1);
     size_t fj = (size_t)m1.n_frames * KIRE_J_COUNT;
-    float *r1 = malloc(fj * 4 * sizeof(float));
+    float *r1 = malloc(fj * 4 * sizeof(float)), *e1 = malloc(fj * 3 * sizeof(float));
     kire_motion_fk(&m1, w1, r1);
+    kire_motion_fk_ends(&m1, w1, r1, e1);
     double lowest = INFINITY, ankle = 0;
     for (int f = 0; f < m1.n_frames; f++) {
-        lowest = fmin(lowest, toe_tip_y(&m1, w1, r1, f));
+        lowest = fmin(lowest, toe_tip_y(e1, f));
         for (int j = KIRE_J_LFOOT; j <= KIRE_J_RFOOT; j += KIRE_J_RFOOT - KIRE_J_LFOOT) {
             size_t i = ((size_t)f * KIRE_J_COUNT + j) * 3 + 1;
             ankle = fmax(ankle, fabs(w1[i] - w0[i]));
         }
     }
-    double tip45 = toe_tip_y(&m1, w1, r1, 45);
+    double tip45 = toe_tip_y(e1, 45);
     print_message("foreshortened feet: lowest toe tip %.4f m (frame 45: %.4f), ankles' heights within %.4f m of the clean fit's\n", lowest,
                   tip45, ankle);
     assert_true(lowest > KIRE_HEEL_ABOVE_SOLE - 0.001);
     assert_true(tip45 < KIRE_HEEL_ABOVE_SOLE + 0.01); /* tipped up onto the floor, not lifted over it */
     assert_true(ankle < 0.003);
-    free(w0), free(w1), free(r1);
+    free(w0), free(w1), free(r1), free(e1);
     kire_motion_free(&m0), kire_motion_free(&m1);
     kire_landmarks_free(&lm), kire_landmarks_free(&bad);
 }

@@ -190,9 +190,8 @@ static void solve_legs(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
         CHILD(leg, foot);
         v3 aim = sub(t_toe, P[foot]);
         if (st->floor) {
-            double reach = sqrt(dot(OFF(toe), OFF(toe))) + sqrt(s->end_offset[toe][0] * s->end_offset[toe][0] +
-                                                                 s->end_offset[toe][1] * s->end_offset[toe][1] +
-                                                                 s->end_offset[toe][2] * s->end_offset[toe][2]);
+            const float *e = s->end_offset[toe];
+            double reach = len(OFF(toe)) + len(V(e[0], e[1], e[2])); /* both along the foot */
             aim = toe_over_floor(aim, P[foot], reach, mv(&W[leg], V(0, 0, 1)));
         }
         W[foot] = kire_fit_align(kire_foot_dir0(), V(1, 0, 0), aim, mv(&W[leg], V(1, 0, 0)));

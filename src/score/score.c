@@ -4,6 +4,7 @@
  * spread; and readers turning truth files, BVH and landmark files into one
  * joint track in camera axes.
  */
+#define _GNU_SOURCE /* strcasestr */
 #include "kire.h"
 #include "kire/bvh.h"
 #include "kire/json.h"
@@ -344,20 +345,12 @@ static int name_index(const char *nm)
     return -1;
 }
 
-/* Whether s contains w (lower case), ignoring case. */
-static int contains_word(const char *s, const char *w)
-{
-    for (size_t n = strlen(w); *s; s++)
-        if (!strncasecmp(s, w, n)) return 1;
-    return 0;
-}
-
 /* Whether a truth joint belongs to the given foot: "LeftFoot", "LeftToeBase", "LeftToeTip" (a Mixamo prefix allowed). */
 static int is_foot_point(const char *nm, int side)
 {
     const char *c = strrchr(nm, ':'), *pre = side ? "Right" : "Left";
     if (c) nm = c + 1;
-    return !strncasecmp(nm, pre, strlen(pre)) && (contains_word(nm, "foot") || contains_word(nm, "toe"));
+    return !strncasecmp(nm, pre, strlen(pre)) && (strcasestr(nm, "foot") || strcasestr(nm, "toe"));
 }
 
 /* foot_low of a truth file: each foot's lowest joint (world Y up) over the floor. */

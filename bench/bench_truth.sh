@@ -27,16 +27,17 @@ CACHE="$BUILD/bench-cache/$key"
 mkdir -p "$CACHE"
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-echo "| clip | method | frames | MPJPE mm | PA-MPJPE mm | accel err mm/f² | jitter mm/f³ (truth) | foot slide mm/f | penetration / floating mm | bone std mm | hand peak | L/R swapped frames |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| clip | method | frames | MPJPE mm | PA-MPJPE mm | accel err mm/f² | jitter mm/f³ (truth) | foot slide mm/f | penetration / floating mm | bone std mm | hand peak | hand turn jitter °/f³ (truth) | L/R swapped frames |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 echo "[" > "$T/all.json"
 first=1
 row() { # clip method json
   local j="$3"
   get() { echo "$j" | sed -n "s/.*\"$1\": \([-0-9.a-z]*\).*/\1/p"; }
-  printf "| %s | %s | %s | %s | %s | %s | %s (%s) | %s | %s / %s | %s | %s | %s |\n" "$1" "$2" "$(get frames)" "$(get mpjpe_mm)" \
-    "$(get pa_mpjpe_mm)" "$(get accel_err_mm)" "$(get jitter_mm)" "$(get jitter_true_mm)" "$(get foot_slide_mm)" \
-    "$(get penetration_mm)" "$(get floating_mm)" "$(get bone_std_mm)" "$(get hand_peak_ratio)" "$(get swapped_frames)"
+  printf "| %s | %s | %s | %s | %s | %s | %s (%s) | %s | %s / %s | %s | %s | %s (%s) | %s |\n" "$1" "$2" "$(get frames)" \
+    "$(get mpjpe_mm)" "$(get pa_mpjpe_mm)" "$(get accel_err_mm)" "$(get jitter_mm)" "$(get jitter_true_mm)" \
+    "$(get foot_slide_mm)" "$(get penetration_mm)" "$(get floating_mm)" "$(get bone_std_mm)" "$(get hand_peak_ratio)" \
+    "$(get hand_turn_jitter_deg)" "$(get hand_turn_jitter_true_deg)" "$(get swapped_frames)"
   [[ $first == 1 ]] || echo "," >> "$T/all.json"
   first=0
   echo "{\"clip\": \"$1\", \"method\": \"$2\", \"scores\": $j}" >> "$T/all.json"
@@ -117,8 +118,8 @@ done
 # Real clips (no ground truth): reprojection of the fitted skeleton on the image
 # landmarks, and each output's own jitter and bone-length spread.
 echo
-echo "| real clip | frames | reprojection px: per-frame / whole-clip | jitter mm/f³: raw landmarks / per-frame / whole-clip | bone std mm: raw / Kire |"
-echo "|---|---|---|---|---|"
+echo "| real clip | frames | reprojection px: per-frame / whole-clip | jitter mm/f³: raw landmarks / per-frame / whole-clip | hand turn jitter °/f³: raw / per-frame / whole-clip | bone std mm: raw / Kire |"
+echo "|---|---|---|---|---|---|"
 for v in ../shared/data/videos/*.mp4 ../shared/data/videos/*.avi; do
   [[ -f "$v" && -z "${KIRE_BENCH_METHODS:-}" ]] || continue
   "$KIRE" landmarks "$v" -o "$T/r.json" --force -q || continue
@@ -127,7 +128,7 @@ for v in ../shared/data/videos/*.mp4 ../shared/data/videos/*.avi; do
   rp=$(echo "$msg" | sed -n 's/.*reprojection \([0-9.]*\) px.*/\1/p'); rpp=$(echo "$msgp" | sed -n 's/.*reprojection \([0-9.]*\) px.*/\1/p')
   a=$("$KIRE" score --landmarks "$T/r.json"); b=$("$KIRE" score --bvh "$T/r.bvh"); p=$("$KIRE" score --bvh "$T/p.bvh")
   g() { echo "$1" | sed -n "s/.*\"$2\": \([-0-9.na]*\).*/\1/p"; }
-  echo "| $(basename "$v") | $(g "$b" frames) | $rpp / $rp | $(g "$a" jitter_mm) / $(g "$p" jitter_mm) / $(g "$b" jitter_mm) | $(g "$a" bone_std_mm) / $(g "$b" bone_std_mm) |"
+  echo "| $(basename "$v") | $(g "$b" frames) | $rpp / $rp | $(g "$a" jitter_mm) / $(g "$p" jitter_mm) / $(g "$b" jitter_mm) | $(g "$a" hand_turn_jitter_deg) / $(g "$p" hand_turn_jitter_deg) / $(g "$b" hand_turn_jitter_deg) | $(g "$a" bone_std_mm) / $(g "$b" bone_std_mm) |"
   echo ",{\"clip\": \"$(basename "$v")\", \"method\": \"real clip\", \"reprojection_px\": $rp, \"reprojection_per_frame_px\": $rpp, \"landmarks\": $a, \"per_frame\": $p, \"bvh\": $b}" >> "$T/all.json"
 done
 # The seed's silhouette feature points (issue 16) on Kire's renders: the head top, hand tips

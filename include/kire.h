@@ -1211,6 +1211,8 @@ typedef struct kire_track3d {
     double up[3];
     double floor_h;        /* floor height along up (m) */
     float *foot_low;       /* [F][2], with has_floor (NULL: penetration and floating are NaN) */
+    float *hand_tip;       /* [F][2][3]: each hand's far end (fingertips, or the hand's End Site), in pos's
+                              axes; NULL: the hand turn jitter is NaN */
 } kire_track3d;
 
 /* Releases t's arrays and zeroes it. */
@@ -1230,6 +1232,8 @@ typedef struct kire_score {
                                   height (the 5th percentile over the clip) beyond the true foot's, mm */
     double bone_std_mm;        /* mean over bones of the std of their length */
     double hand_peak_ratio;    /* fastest wrist speed (pelvis-relative) of the prediction over the truth's */
+    double hand_turn_jitter_deg, hand_turn_jitter_true_deg; /* mean |third difference| of each hand's direction
+                                  (wrist to its far end), degrees/frame^3: a hand trembling about its wrist */
     int swapped_frames;        /* frames whose arms or legs lie on the truth's other side: the elbows and wrists
                                   (knees and ankles) swapped are less than half as far off as unswapped, which are
                                   over 10 cm off */

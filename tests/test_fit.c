@@ -720,6 +720,81 @@ static void test_fit_removes_jitter(void **state)
     kire_landmarks_free(&lm), kire_landmarks_free(&noisy);
 }
 
+/* kire_score's hand turn jitter (degrees/frame^3) of a left hand: the wrist and the tip at frame f at
+ * wrist[f * ws] and tip[f * ts]; both hands of the scored track are that hand. */
+static double hand_turn_jitter(const float *wrist, size_t ws, const float *tip, size_t ts, int F)
+{
+    kire_track3d t;
+    memset(&t, 0, sizeof t);
+    t.n_frames = F;
+    t.fps = 30;
+    t.pos = calloc((size_t)F * KIRE_SCORE_J * 3, sizeof(float));
+    t.valid = malloc((size_t)F);
+    t.hand_tip = malloc((size_t)F * 6 * sizeof(float));
+    memset(t.valid, 1, (size_t)F);
+    for (int f = 0; f < F; f++)
+        for (int side = 0; side < 2; side++)
+            for (int c = 0; c < 3; c++) {
+                t.pos[((size_t)f * KIRE_SCORE_J + 8 + side) * 3 + c] = wrist[f * ws + c]; /* the score's wrists */
+                t.hand_tip[((size_t)f * 2 + side) * 3 + c] = tip[f * ts + c];
+            }
+    kire_score s;
+    kire_error err;
+    if (kire_score_tracks(&t, &t, &s, &err)) fail_msg("%s", err.msg);
+    kire_track3d_free(&t);
+    return s.hand_turn_jitter_deg;
+}
+
+/* The fitted left hand's turn jitter: its joint to its End Site. */
+static double fitted_hand_turn_jitter(const kire_motion *m)
+{
+    const int J = m->skel.n_joints, F = m->n_frames;
+    float *wp = malloc((size_t)F * J * 3 * sizeof(float)), *wr = malloc((size_t)F * J * 4 * sizeof(float));
+    float *ep = malloc((size_t)F * J * 3 * sizeof(float));
+    kire_motion_fk(m, wp, wr);
+    kire_motion_fk_ends(m, wp, wr, ep);
+    double j = hand_turn_jitter(&wp[KIRE_J_LHAND * 3], (size_t)J * 3, &ep[KIRE_J_LHAND * 3], (size_t)J * 3, F);
+    free(wp), free(wr), free(ep);
+    return j;
+}
+
+/* The left arm waving fast (its wrist up to 1.7 m/s), the hand straight along the forearm, and
+ * BlazePose's few millimetres of tremble (4 mm) on the index, pinky and thumb points only. The hand
+ * is smoothed about its wrist: its turn jitter stays under 3 times the clean landmarks' own (0.18
+ * deg/frame^3; 0.40 fitted), and the wrist keeps its speed. Smoothed with the arm, the hand's points
+ * kept the fast arm's cutoff, and over the 8 cm from the wrist their tremble was a hand turning
+ * 1.01 deg/frame^3. */
+static void test_fit_steadies_a_trembling_hand(void **state)
+{
+    (void)state;
+    kire_landmarks lm, noisy;
+    make_standing_pair(&lm, &noisy, 120);
+    unsigned seed = 11;
+    for (int f = 0; f < 120; f++)
+        for (int k = KIRE_LM_LEFT_PINKY; k <= KIRE_LM_RIGHT_THUMB; k++)
+            for (int c = 0; c < 3; c++)
+                noisy.world[((size_t)f * KIRE_POSE_N + k) * 3 + c] += (float)(0.004 * ((rand_r(&seed) / (double)RAND_MAX) * 2 - 1));
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&noisy, NULL, &m1, &i1);
+    float *knuckles = malloc((size_t)120 * 3 * sizeof(float)); /* the clean landmarks' own hand: index and pinky's midpoint */
+    for (int f = 0; f < 120; f++)
+        for (int c = 0; c < 3; c++)
+            knuckles[f * 3 + c] = 0.5f * (lm.world[((size_t)f * KIRE_POSE_N + KIRE_LM_LEFT_INDEX) * 3 + c] +
+                                          lm.world[((size_t)f * KIRE_POSE_N + KIRE_LM_LEFT_PINKY) * 3 + c]);
+    double jt = hand_turn_jitter(&lm.world[KIRE_LM_LEFT_WRIST * 3], KIRE_POSE_N * 3, knuckles, 3, 120);
+    double j0 = fitted_hand_turn_jitter(&m0), j1 = fitted_hand_turn_jitter(&m1);
+    free(knuckles);
+    double v0 = peak_speed(w0, 120, KIRE_J_COUNT * 3, KIRE_J_LHAND, KIRE_J_HIPS), v1 = peak_speed(w1, 120, KIRE_J_COUNT * 3, KIRE_J_LHAND, KIRE_J_HIPS);
+    print_message("hand turn jitter deg/frame^3: landmarks %.3f, fitted clean %.3f, trembling %.3f; wrist peak %.3f / %.3f m/frame\n", jt, j0, j1, v0, v1);
+    assert_true(v0 > 0.05); /* a fast arm */
+    assert_true(j1 < 3 * jt);
+    assert_true(fabs(v1 - v0) < 0.02 * v0);
+    free(w0), free(w1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&lm), kire_landmarks_free(&noisy);
+}
+
 /* The frame solver (frame.c) on a leg held straight, BlazePose's tremble
  * about it: the ankle target 0.5 % beyond the leg's reach one frame, 0.5 %
  * short the next, the knee target wobbling 3 mm either side of the line.
@@ -959,6 +1034,7 @@ int main(void)
         cmocka_unit_test(test_fit_relabels_lost_legs),
         cmocka_unit_test(test_fit_turns_back_facing_flips),
         cmocka_unit_test(test_fit_removes_jitter),
+        cmocka_unit_test(test_fit_steadies_a_trembling_hand),
         cmocka_unit_test(test_fit_stands_leaning_landmarks_upright),
         cmocka_unit_test(test_fit_camera_tilt_from_floor),
         cmocka_unit_test(test_fit_lean_across_from_floor),

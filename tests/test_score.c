@@ -4,7 +4,9 @@
  * errors at 0 while MPJPE sees the rotation; alternating noise gives the
  * expected acceleration error; constant bones have zero spread; frames with
  * the arms or legs swapped are counted; a foot under the floor and a foot
- * lifted in contact are told apart from a skeleton with higher toes.
+ * lifted in contact are told apart from a skeleton with higher toes; a hand
+ * turning steadily and a hand trembling about its wrist give their known
+ * turn jitters.
  */
 #include "test_util.h"
 
@@ -164,6 +166,41 @@ static void test_floor_contacts(void **state)
 /* A BVH's feet: the lowest of the foot joint, its descendants and their End
  * Sites. Kire's demo BVH in its rest pose (every rotation nought), hips
  * 1 m up: the toe tip is lowest, at 1 m plus the chain's offsets. */
+/* Each hand's tip 8 cm from its wrist at angle theta(f) in the camera's x-y plane. */
+static void hand_tips(kire_track3d *t, double (*theta)(int))
+{
+    t->hand_tip = calloc((size_t)t->n_frames * 6, sizeof(float));
+    for (int f = 0; f < t->n_frames; f++)
+        for (int side = 0; side < 2; side++) {
+            const float *w = &t->pos[((size_t)f * KIRE_SCORE_J + (side ? 9 : 8)) * 3]; /* the wrists */
+            float *e = &t->hand_tip[((size_t)f * 2 + side) * 3];
+            e[0] = w[0] + (float)(0.08 * cos(theta(f))), e[1] = w[1] + (float)(0.08 * sin(theta(f))), e[2] = w[2];
+        }
+}
+static double steady_turn(int f) { return 0.1 * f; }
+static double tremble(int f) { return f % 2 ? -0.01 : 0.01; }
+
+static void test_hand_turn_jitter(void **state)
+{
+    (void)state;
+    kire_track3d a, b;
+    make(&a, 40);
+    make(&b, 40);
+    kire_score s;
+    kire_error err;
+    assert_int_equal(kire_score_tracks(&b, &a, &s, &err), KIRE_OK);
+    assert_true(isnan(s.hand_turn_jitter_deg) && isnan(s.hand_turn_jitter_true_deg)); /* no hand tips */
+    hand_tips(&a, steady_turn);
+    hand_tips(&b, tremble);
+    assert_int_equal(kire_score_tracks(&b, &a, &s, &err), KIRE_OK);
+    /* A steady turn of w a frame: |third difference| of the unit direction (2 sin(w/2))^3; a tremble of
+     * +-e about one direction: 8 sin e, every frame. */
+    assert_near(s.hand_turn_jitter_true_deg, pow(2 * sin(0.05), 3) * 180 / M_PI, 1e-3);
+    assert_near(s.hand_turn_jitter_deg, 8 * sin(0.01) * 180 / M_PI, 1e-2);
+    kire_track3d_free(&a);
+    kire_track3d_free(&b);
+}
+
 static void test_bvh_feet(void **state)
 {
     (void)state;
@@ -188,6 +225,12 @@ static void test_bvh_feet(void **state)
     assert_true(expect > 0.01 && expect < 0.2);
     assert_near(t.foot_low[0], expect, 1e-4);
     assert_near(t.foot_low[1], expect, 1e-4); /* the skeleton is symmetric */
+    /* Each hand's tip is its End Site: as far from the wrist as the End Site's offset. */
+    int hand = kire_skeleton_find(&m.skel, "LeftHand");
+    assert_true(hand > 0 && m.skel.has_end[hand] && t.hand_tip);
+    const float *e = m.skel.end_offset[hand], *w = &t.pos[8 * 3], *tip = t.hand_tip;
+    assert_near(sqrt(pow(tip[0] - w[0], 2) + pow(tip[1] - w[1], 2) + pow(tip[2] - w[2], 2)),
+                sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]), 1e-4);
     kire_track3d_free(&t);
     kire_motion_free(&m);
 }
@@ -199,6 +242,7 @@ int main(void)
         cmocka_unit_test(test_jitter_and_bones),
         cmocka_unit_test(test_swapped_frames),
         cmocka_unit_test(test_floor_contacts),
+        cmocka_unit_test(test_hand_turn_jitter),
         cmocka_unit_test(test_bvh_feet),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

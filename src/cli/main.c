@@ -819,9 +819,11 @@ static int cmd_score(int argc, char **argv)
     /* One JSON object on stdout: the figures, mm (per frame, per frame^2, per frame^3). */
     /* A figure that does not apply (no contacts, no truth) is null: JSON has no nan. */
     const char *names[] = {"mpjpe_mm", "pa_mpjpe_mm", "accel_err_mm", "jitter_mm", "jitter_true_mm", "foot_slide_mm",
-                           "penetration_mm", "floating_mm", "bone_std_mm", "hand_peak_ratio"};
+                           "penetration_mm", "floating_mm", "bone_std_mm", "hand_peak_ratio", "hand_turn_jitter_deg",
+                           "hand_turn_jitter_true_deg"};
     const double vals[] = {s.mpjpe_mm, s.pa_mpjpe_mm, s.accel_err_mm, s.jitter_mm, s.jitter_true_mm, s.foot_slide_mm,
-                           s.penetration_mm, s.floating_mm, s.bone_std_mm, s.hand_peak_ratio};
+                           s.penetration_mm, s.floating_mm, s.bone_std_mm, s.hand_peak_ratio, s.hand_turn_jitter_deg,
+                           s.hand_turn_jitter_true_deg};
     printf("{\"frames\": %d, \"swapped_frames\": %d", s.frames, s.swapped_frames);
     for (size_t k = 0; k < sizeof vals / sizeof vals[0]; k++) {
         if (isfinite(vals[k])) printf(", \"%s\": %.3f", names[k], vals[k]);

@@ -57,6 +57,14 @@
  * this share of the arms' (at LEG_MAX_SHARE's own, a 7 m/s kick read
  * slower, and was smoothed to 70 % of its peak speed). */
 #define LEG_SPEED_SHARE (2.0 / 3.0)
+/* The hands' points (index, pinky and thumb) are smoothed as offsets from
+ * their wrist, and the face's (nose, eyes, ears, mouth) from the
+ * shoulders' midpoint, scaled to this lever (m) so the speed that sets
+ * their cutoff is their turn's: smoothed with the arm, a hand's points
+ * moved as fast as the arm and kept a fast arm's cutoff, and the 8 cm
+ * from wrist to knuckles turned BlazePose's few millimetres of tremble
+ * into a hand trembling 2.4 times as fast as the truth's (README, step 5). */
+#define END_LEVER_M 0.3
 /* A foot moving in the picture this many times faster than the other, and faster than SWING_ON
  * (body heights a second; SWING_OFF to let a planted one go), is swinging (detect_contact). */
 #define SWING_RATIO 2.5
@@ -481,14 +489,61 @@ static void smooth_track(const clip *c, v3 *track, size_t stride, const double *
     for (int i = 0; i < n; i++) track[i * stride] = V(x[0][i], x[1][i], x[2][i]);
 }
 
+static int cmpd(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* The wrists and shoulders, whose raw tracks the hands' and the face's points are smoothed from. */
+static const int anchor_point[4] = {KIRE_LM_LEFT_WRIST, KIRE_LM_RIGHT_WRIST, KIRE_LM_LEFT_SHOULDER, KIRE_LM_RIGHT_SHOULDER};
+
+/* Which anchor point k is smoothed from: 0/1 its wrist, 2 the shoulders' midpoint, -1 the hips. */
+static int end_anchor(int k)
+{
+    if (k >= KIRE_LM_LEFT_PINKY && k <= KIRE_LM_RIGHT_THUMB) return (k - KIRE_LM_LEFT_PINKY) & 1;
+    return k <= KIRE_LM_MOUTH_RIGHT ? 2 : -1;
+}
+
+/* An anchor's track at frame i: raw[i][4] as it came, or c's smoothed points (hip-relative). */
+static v3 anchor_at(const clip *c, const v3 *raw, int i, int a)
+{
+    if (raw) return a < 2 ? raw[i * 4 + a] : mid(raw[i * 4 + 2], raw[i * 4 + 3]);
+    return a < 2 ? c->P[i * N33 + anchor_point[a]] : mid(c->P[i * N33 + KIRE_LM_LEFT_SHOULDER], c->P[i * N33 + KIRE_LM_RIGHT_SHOULDER]);
+}
+
+/* Point k smoothed: relative to the hips (a < 0; c->P[k] left hip-relative), or as an offset from
+ * anchor a scaled to END_LEVER_M, added back to the smoothed anchor (already in c->P, hip-relative). */
+static void smooth_point(clip *c, int k, int a, const v3 *hip, const v3 *raw, v3 *rel, double *w, const kire_fit_opts *o,
+                         const kire_fit_opts *po, double *buf)
+{
+    int n = c->n, leg = k >= KIRE_LM_LEFT_KNEE, m = 0;
+    double scale = 1;
+    for (int i = 0; i < n; i++) {
+        rel[i] = sub(c->P[i * N33 + k], a < 0 ? hip[i] : anchor_at(c, raw, i, a));
+        w[i] = c->present[i] ? 0.2 + 0.8 * c->vis[i * N33 + k] : 0;
+    }
+    if (a >= 0) { /* the offset's median length to the lever */
+        double *l = buf;
+        for (int i = 0; i < n; i++)
+            if (c->present[i]) l[m++] = len(rel[i]);
+        qsort(l, (size_t)m, sizeof *l, cmpd);
+        scale = m && l[m / 2] > 1e-3 ? END_LEVER_M / l[m / 2] : 1;
+        for (int i = 0; i < n; i++) rel[i] = mul(rel[i], scale);
+    }
+    smooth_track(c, rel, 1, w, po, o->smooth_max_hz, 0.5 * (leg ? LEG_SPEED_SHARE : 1) * o->smooth_max_hz, buf);
+    for (int i = 0; i < n; i++) c->P[i * N33 + k] = a < 0 ? rel[i] : add(mul(rel[i], 1 / scale), anchor_at(c, NULL, i, a));
+}
+
 /* Stage 4 (world axes): root = hip midpoint, smoothed; points relative to it, smoothed (the legs'
- * cutoff at LEG_MAX_SHARE of the others'). */
+ * cutoff at LEG_MAX_SHARE of the others'), the hands' and the face's relative to their anchors. */
 static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
 {
     int n = c->n;
     v3 *root = malloc((size_t)n * sizeof *root), *rel = malloc((size_t)n * sizeof *rel), *hip = malloc((size_t)n * sizeof *hip);
+    v3 *anchor = malloc((size_t)n * 4 * sizeof *anchor);
     double *w = buf + 14 * (size_t)n;
-    if (!root || !rel || !hip) goto done;
+    if (!root || !rel || !hip || !anchor) goto done;
     for (int i = 0; i < n; i++) hip[i] = root[i] = mid(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]);
     for (int i = 0; i < n; i++) w[i] = c->present[i] ? 1 : 0;
     kire_fit_opts ro = *o; /* the body's centre moves smoothly: at most 3 Hz, however fast */
@@ -498,28 +553,21 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
     kire_fit_opts lo = *o;
     lo.smooth_max_hz = LEG_MAX_SHARE * o->smooth_max_hz;
     lo.smooth_min_hz = fmin(o->smooth_min_hz, lo.smooth_max_hz);
-    for (int k = 0; k < N33; k++) {
-        for (int i = 0; i < n; i++) {
-            rel[i] = sub(c->P[i * N33 + k], hip[i]);
-            w[i] = c->present[i] ? 0.2 + 0.8 * c->vis[i * N33 + k] : 0;
-        }
-        int leg = k >= KIRE_LM_LEFT_KNEE;
-        smooth_track(c, rel, 1, w, leg ? &lo : o, o->smooth_max_hz, 0.5 * (leg ? LEG_SPEED_SHARE : 1) * o->smooth_max_hz, buf);
-        for (int i = 0; i < n; i++) c->P[i * N33 + k] = rel[i];
-    }
+    for (int i = 0; i < n; i++) /* the anchors as they came: wrists, shoulders */
+        for (int a = 0; a < 4; a++) anchor[i * 4 + a] = c->P[i * N33 + anchor_point[a]];
+    for (int k = 0; k < N33; k++) /* the body's points first, then the hands' and the face's from them */
+        if (end_anchor(k) < 0) smooth_point(c, k, -1, hip, anchor, rel, w, o, k >= KIRE_LM_LEFT_KNEE ? &lo : o, buf);
+    for (int k = 0; k < N33; k++)
+        if (end_anchor(k) >= 0) smooth_point(c, k, end_anchor(k), hip, anchor, rel, w, o, o, buf);
     for (int i = 0; i < n; i++)
         for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(c->P[i * N33 + k], root[i]);
 done:
     free(root);
     free(rel);
     free(hip);
+    free(anchor);
 }
 
-static int cmpd(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
 
 /* A low percentile of each frame's lowest of two points (Y). */
 static double low_percentile(const clip *c, int a, int b, double *buf)

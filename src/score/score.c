@@ -32,6 +32,7 @@ void kire_track3d_free(kire_track3d *t)
     free(t->pos);
     free(t->valid);
     free(t->foot_low);
+    free(t->hand_tip);
     memset(t, 0, sizeof *t);
 }
 
@@ -203,6 +204,31 @@ static double hand_peak_ratio(const kire_track3d *pr, const kire_track3d *gt, in
     return r;
 }
 
+/* Mean |third difference| of each hand's unit direction (wrist to hand_tip), degrees per frame^3, over
+ * frames where both t and other are valid; NaN without hand tips. */
+static double hand_turn_jitter(const kire_track3d *t, const kire_track3d *other, int F)
+{
+    if (!t->hand_tip || !other->hand_tip) return NAN;
+    double sum = 0;
+    long n = 0;
+    for (int f = 1; f + 2 < F; f++) {
+        int ok = 1;
+        for (int k = f - 1; k <= f + 2; k++) ok &= t->valid[k] && other->valid[k];
+        for (int side = 0; ok && side < 2; side++) {
+            double u[4][3], j2 = 0;
+            for (int k = 0; k < 4; k++) {
+                const float *w = P(t, f - 1 + k, side ? S_RWR : S_LWR), *e = &t->hand_tip[((size_t)(f - 1 + k) * 2 + side) * 3];
+                double d[3] = {e[0] - w[0], e[1] - w[1], e[2] - w[2]}, l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                for (int c = 0; c < 3; c++) u[k][c] = l > 1e-9 ? d[c] / l : 0;
+            }
+            for (int c = 0; c < 3; c++) j2 += pow(-u[0][c] + 3 * u[1][c] - 3 * u[2][c] + u[3][c], 2);
+            sum += sqrt(j2) * 180 / M_PI;
+            n++;
+        }
+    }
+    return n ? sum / n : NAN;
+}
+
 kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, kire_score *o, kire_error *err)
 {
     memset(o, 0, sizeof *o);
@@ -311,6 +337,8 @@ kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, ki
     }
     o->bone_std_mm = 1000 * bs / nb;
     o->hand_peak_ratio = hand_peak_ratio(pr, gt, F);
+    o->hand_turn_jitter_deg = hand_turn_jitter(pr, gt, F);
+    o->hand_turn_jitter_true_deg = hand_turn_jitter(gt, pr, F);
     return KIRE_OK;
 }
 
@@ -368,6 +396,27 @@ static void truth_feet(const kire_json *names, const kire_json *fr, double floor
     }
 }
 
+/* hand_tip of a truth file, in camera axes: its "LeftHandTip" and "RightHandTip" joints (a Mixamo prefix
+ * allowed); left NULL without both. */
+static void truth_hands(const kire_json *names, const kire_json *fr, double R[3][3], const double cp[3], kire_track3d *t)
+{
+    int tip[2] = {-1, -1};
+    for (size_t i = 0; i < names->n; i++) {
+        const char *nm = names->child[i].string, *c = nm ? strrchr(nm, ':') : NULL;
+        if (c) nm = c + 1;
+        for (int side = 0; nm && side < 2; side++)
+            if (!strcasecmp(nm, side ? "RightHandTip" : "LeftHandTip")) tip[side] = (int)i;
+    }
+    if (tip[0] < 0 || tip[1] < 0 || !(t->hand_tip = calloc(fr->n * 6 + 1, sizeof(float)))) return;
+    for (size_t f = 0; f < fr->n; f++)
+        for (int side = 0; side < 2; side++) {
+            const kire_json *p = kire_json_at(kire_json_get(&fr->child[f], "joints"), (size_t)tip[side]);
+            double w[3];
+            for (int c = 0; c < 3; c++) w[c] = kire_json_num(kire_json_at(p, (size_t)c), 0) - cp[c];
+            for (int r = 0; r < 3; r++) t->hand_tip[(f * 2 + side) * 3 + r] = (float)(R[r][0] * w[0] + R[r][1] * w[1] + R[r][2] * w[2]);
+        }
+}
+
 kire_status kire_track3d_from_truth(const char *path, kire_track3d *t, kire_error *err)
 {
     kire_json *j;
@@ -412,6 +461,7 @@ kire_status kire_track3d_from_truth(const char *path, kire_track3d *t, kire_erro
         finish_spine(t, (int)f);
         t->valid[f] = (unsigned char)ok;
     }
+    truth_hands(names, fr, Rm, cp, t);
     /* The world's up (Y) in camera axes, and the floor (Y = floor_y, default 0) along it. */
     t->has_floor = 1;
     truth_feet(names, fr, kire_json_num(kire_json_get(j, "floor_y"), 0), t);
@@ -439,6 +489,30 @@ static void bvh_feet(const kire_skeleton *sk, int F, int lfoot, int rfoot, const
                 if (sk->has_end[j]) lo = fmin(lo, ep[((size_t)f * J + j) * 3 + 1]);
             }
             t->foot_low[(size_t)f * 2 + side] = (float)lo;
+        }
+}
+
+/* hand_tip of a BVH, in the track's axes (x, -y, -z): each hand joint's End Site, or the mean of its
+ * children (the fingers); left NULL where a hand has neither. */
+static void bvh_hands(const kire_skeleton *sk, int F, int lhand, int rhand, const float *wp, const float *ep, kire_track3d *t)
+{
+    const int J = sk->n_joints;
+    int kids[2] = {0, 0};
+    for (int j = 0; j < J; j++) kids[0] += sk->parent[j] == lhand, kids[1] += sk->parent[j] == rhand;
+    if (!(sk->has_end[lhand] || kids[0]) || !(sk->has_end[rhand] || kids[1])) return;
+    if (!(t->hand_tip = calloc((size_t)F * 6 + 1, sizeof(float)))) return;
+    for (int f = 0; f < F; f++)
+        for (int side = 0; side < 2; side++) {
+            int h = side ? rhand : lhand;
+            double e[3] = {0, 0, 0};
+            if (sk->has_end[h]) {
+                for (int c = 0; c < 3; c++) e[c] = ep[((size_t)f * J + h) * 3 + c];
+            } else {
+                for (int j = 0; j < J; j++)
+                    for (int c = 0; sk->parent[j] == h && c < 3; c++) e[c] += wp[((size_t)f * J + j) * 3 + c] / kids[side];
+            }
+            float *o = &t->hand_tip[((size_t)f * 2 + side) * 3];
+            o[0] = (float)e[0], o[1] = (float)-e[1], o[2] = (float)-e[2];
         }
 }
 
@@ -470,6 +544,7 @@ kire_status kire_track3d_from_bvh(const char *path, kire_track3d *t, kire_error 
     kire_motion_fk(&m, wp, wr);
     kire_motion_fk_ends(&m, wp, wr, ep);
     bvh_feet(&m.skel, m.n_frames, map[S_LANK], map[S_RANK], wp, ep, t);
+    bvh_hands(&m.skel, m.n_frames, map[S_LWR], map[S_RWR], wp, ep, t);
     free(wr), free(ep);
     for (int f = 0; f < m.n_frames; f++) {
         for (int k = 0; k < KIRE_SCORE_J; k++) {
@@ -508,6 +583,7 @@ kire_status kire_track3d_from_landmarks(const char *path, kire_track3d *t, kire_
         {KIRE_LM_RIGHT_WRIST, KIRE_LM_RIGHT_WRIST}, {KIRE_LM_LEFT_HIP, KIRE_LM_LEFT_HIP}, {KIRE_LM_RIGHT_HIP, KIRE_LM_RIGHT_HIP},
         {KIRE_LM_LEFT_KNEE, KIRE_LM_LEFT_KNEE}, {KIRE_LM_RIGHT_KNEE, KIRE_LM_RIGHT_KNEE},
         {KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_ANKLE}, {KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_ANKLE}};
+    t->hand_tip = calloc((size_t)lm.n_frames * 6 + 1, sizeof(float)); /* NULL: no hand turn jitter */
     for (int f = 0; f < lm.n_frames; f++) {
         t->valid[f] = lm.present[f];
         for (int k = 0; k < KIRE_SCORE_J; k++) {
@@ -516,6 +592,11 @@ kire_status kire_track3d_from_landmarks(const char *path, kire_track3d *t, kire_
             set_joint(t, f, k, 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2]));
         }
         finish_spine(t, f);
+        for (int side = 0; t->hand_tip && side < 2; side++) { /* the knuckles: index and pinky's midpoint */
+            const float *a = &lm.world[((size_t)f * KIRE_POSE_N + (side ? KIRE_LM_RIGHT_INDEX : KIRE_LM_LEFT_INDEX)) * 3];
+            const float *b = &lm.world[((size_t)f * KIRE_POSE_N + (side ? KIRE_LM_RIGHT_PINKY : KIRE_LM_LEFT_PINKY)) * 3];
+            for (int c = 0; c < 3; c++) t->hand_tip[((size_t)f * 2 + side) * 3 + c] = 0.5f * (a[c] + b[c]);
+        }
     }
     t->has_floor = 0; /* hip-centred: no floor */
     kire_landmarks_free(&lm);

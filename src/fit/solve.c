@@ -568,7 +568,6 @@ done:
     free(anchor);
 }
 
-
 /* A low percentile of each frame's lowest of two points (Y). */
 static double low_percentile(const clip *c, int a, int b, double *buf)
 {

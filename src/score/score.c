@@ -1,7 +1,7 @@
 /*
  * score.c — metrics against ground truth: MPJPE, PA-MPJPE, acceleration
  * error, jitter, foot sliding, floor penetration and floating, bone-length
- * spread; and readers turning truth files, BVH and landmark files into one
+ * spread, the hands' turn jitter; and readers turning truth files, BVH and landmark files into one
  * joint track in camera axes.
  */
 #define _GNU_SOURCE /* strcasestr */
@@ -397,8 +397,8 @@ static void truth_feet(const kire_json *names, const kire_json *fr, double floor
 }
 
 /* hand_tip of a truth file, in camera axes: its "LeftHandTip" and "RightHandTip" joints (a Mixamo prefix
- * allowed); left NULL without both. */
-static void truth_hands(const kire_json *names, const kire_json *fr, double R[3][3], const double cp[3], kire_track3d *t)
+ * allowed); left NULL without both. Returns -1 out of memory, else 0. */
+static int truth_hands(const kire_json *names, const kire_json *fr, double R[3][3], const double cp[3], kire_track3d *t)
 {
     int tip[2] = {-1, -1};
     for (size_t i = 0; i < names->n; i++) {
@@ -407,7 +407,8 @@ static void truth_hands(const kire_json *names, const kire_json *fr, double R[3]
         for (int side = 0; nm && side < 2; side++)
             if (!strcasecmp(nm, side ? "RightHandTip" : "LeftHandTip")) tip[side] = (int)i;
     }
-    if (tip[0] < 0 || tip[1] < 0 || !(t->hand_tip = calloc(fr->n * 6 + 1, sizeof(float)))) return;
+    if (tip[0] < 0 || tip[1] < 0) return 0;
+    if (!(t->hand_tip = calloc(fr->n * 6 + 1, sizeof(float)))) return -1;
     for (size_t f = 0; f < fr->n; f++)
         for (int side = 0; side < 2; side++) {
             const kire_json *p = kire_json_at(kire_json_get(&fr->child[f], "joints"), (size_t)tip[side]);
@@ -415,6 +416,7 @@ static void truth_hands(const kire_json *names, const kire_json *fr, double R[3]
             for (int c = 0; c < 3; c++) w[c] = kire_json_num(kire_json_at(p, (size_t)c), 0) - cp[c];
             for (int r = 0; r < 3; r++) t->hand_tip[(f * 2 + side) * 3 + r] = (float)(R[r][0] * w[0] + R[r][1] * w[1] + R[r][2] * w[2]);
         }
+    return 0;
 }
 
 kire_status kire_track3d_from_truth(const char *path, kire_track3d *t, kire_error *err)
@@ -461,7 +463,11 @@ kire_status kire_track3d_from_truth(const char *path, kire_track3d *t, kire_erro
         finish_spine(t, (int)f);
         t->valid[f] = (unsigned char)ok;
     }
-    truth_hands(names, fr, Rm, cp, t);
+    if (truth_hands(names, fr, Rm, cp, t)) {
+        kire_track3d_free(t);
+        kire_json_free(j);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    }
     /* The world's up (Y) in camera axes, and the floor (Y = floor_y, default 0) along it. */
     t->has_floor = 1;
     truth_feet(names, fr, kire_json_num(kire_json_get(j, "floor_y"), 0), t);
@@ -493,14 +499,14 @@ static void bvh_feet(const kire_skeleton *sk, int F, int lfoot, int rfoot, const
 }
 
 /* hand_tip of a BVH, in the track's axes (x, -y, -z): each hand joint's End Site, or the mean of its
- * children (the fingers); left NULL where a hand has neither. */
-static void bvh_hands(const kire_skeleton *sk, int F, int lhand, int rhand, const float *wp, const float *ep, kire_track3d *t)
+ * children (the fingers); left NULL where a hand has neither. Returns -1 out of memory, else 0. */
+static int bvh_hands(const kire_skeleton *sk, int F, int lhand, int rhand, const float *wp, const float *ep, kire_track3d *t)
 {
     const int J = sk->n_joints;
     int kids[2] = {0, 0};
     for (int j = 0; j < J; j++) kids[0] += sk->parent[j] == lhand, kids[1] += sk->parent[j] == rhand;
-    if (!(sk->has_end[lhand] || kids[0]) || !(sk->has_end[rhand] || kids[1])) return;
-    if (!(t->hand_tip = calloc((size_t)F * 6 + 1, sizeof(float)))) return;
+    if (!(sk->has_end[lhand] || kids[0]) || !(sk->has_end[rhand] || kids[1])) return 0;
+    if (!(t->hand_tip = calloc((size_t)F * 6 + 1, sizeof(float)))) return -1;
     for (int f = 0; f < F; f++)
         for (int side = 0; side < 2; side++) {
             int h = side ? rhand : lhand;
@@ -514,6 +520,7 @@ static void bvh_hands(const kire_skeleton *sk, int F, int lhand, int rhand, cons
             float *o = &t->hand_tip[((size_t)f * 2 + side) * 3];
             o[0] = (float)e[0], o[1] = (float)-e[1], o[2] = (float)-e[2];
         }
+    return 0;
 }
 
 kire_status kire_track3d_from_bvh(const char *path, kire_track3d *t, kire_error *err)
@@ -544,8 +551,14 @@ kire_status kire_track3d_from_bvh(const char *path, kire_track3d *t, kire_error 
     kire_motion_fk(&m, wp, wr);
     kire_motion_fk_ends(&m, wp, wr, ep);
     bvh_feet(&m.skel, m.n_frames, map[S_LANK], map[S_RANK], wp, ep, t);
-    bvh_hands(&m.skel, m.n_frames, map[S_LWR], map[S_RWR], wp, ep, t);
+    int nomem = bvh_hands(&m.skel, m.n_frames, map[S_LWR], map[S_RWR], wp, ep, t);
     free(wr), free(ep);
+    if (nomem) {
+        free(wp);
+        kire_track3d_free(t);
+        kire_motion_free(&m);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    }
     for (int f = 0; f < m.n_frames; f++) {
         for (int k = 0; k < KIRE_SCORE_J; k++) {
             if (k == S_SPINE) continue;
@@ -583,7 +596,11 @@ kire_status kire_track3d_from_landmarks(const char *path, kire_track3d *t, kire_
         {KIRE_LM_RIGHT_WRIST, KIRE_LM_RIGHT_WRIST}, {KIRE_LM_LEFT_HIP, KIRE_LM_LEFT_HIP}, {KIRE_LM_RIGHT_HIP, KIRE_LM_RIGHT_HIP},
         {KIRE_LM_LEFT_KNEE, KIRE_LM_LEFT_KNEE}, {KIRE_LM_RIGHT_KNEE, KIRE_LM_RIGHT_KNEE},
         {KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_ANKLE}, {KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_ANKLE}};
-    t->hand_tip = calloc((size_t)lm.n_frames * 6 + 1, sizeof(float)); /* NULL: no hand turn jitter */
+    if (!(t->hand_tip = calloc((size_t)lm.n_frames * 6 + 1, sizeof(float)))) {
+        kire_track3d_free(t);
+        kire_landmarks_free(&lm);
+        return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    }
     for (int f = 0; f < lm.n_frames; f++) {
         t->valid[f] = lm.present[f];
         for (int k = 0; k < KIRE_SCORE_J; k++) {
@@ -592,7 +609,7 @@ kire_status kire_track3d_from_landmarks(const char *path, kire_track3d *t, kire_
             set_joint(t, f, k, 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2]));
         }
         finish_spine(t, f);
-        for (int side = 0; t->hand_tip && side < 2; side++) { /* the knuckles: index and pinky's midpoint */
+        for (int side = 0; side < 2; side++) { /* the hand's far end: the knuckles, index and pinky's midpoint */
             const float *a = &lm.world[((size_t)f * KIRE_POSE_N + (side ? KIRE_LM_RIGHT_INDEX : KIRE_LM_LEFT_INDEX)) * 3];
             const float *b = &lm.world[((size_t)f * KIRE_POSE_N + (side ? KIRE_LM_RIGHT_PINKY : KIRE_LM_LEFT_PINKY)) * 3];
             for (int c = 0; c < 3; c++) t->hand_tip[((size_t)f * 2 + side) * 3 + c] = 0.5f * (a[c] + b[c]);

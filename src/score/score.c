@@ -1,8 +1,8 @@
 /*
  * score.c — metrics against ground truth: MPJPE, PA-MPJPE, acceleration
  * error, jitter, foot sliding, floor penetration and floating, bone-length
- * spread, the hands' turn jitter; and readers turning truth files, BVH and landmark files into one
- * joint track in camera axes.
+ * spread, the hands' turn jitter; and readers turning truth files, BVH
+ * and landmark files into one joint track in camera axes.
  */
 #define _GNU_SOURCE /* strcasestr */
 #include "kire.h"
@@ -114,40 +114,34 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* A low percentile (5 %) of a true ankle's height over the floor: its height when planted. */
-static double standing_height(const kire_track3d *gt, int F, int a)
+/* The 5th percentile of h[0..m) (sorted in place), or `none` when m is 0. */
+static double fifth_percentile(double *h, int m, double none)
+{
+    if (!m) return none;
+    qsort(h, (size_t)m, sizeof *h, cmp_double);
+    return h[m / 20];
+}
+
+/* Height of a true ankle when planted: a low percentile of its height over the floor (h: F doubles of work). */
+static double standing_height(const kire_track3d *gt, int F, int a, double *h)
 {
     if (!gt->has_floor || F < 1) return 0;
-    double *h = malloc((size_t)F * sizeof *h);
-    if (!h) return 0.07;
     int m = 0;
     for (int f = 0; f < F; f++)
         if (gt->valid[f]) {
             const float *p = P(gt, f, a);
             h[m++] = p[0] * gt->up[0] + p[1] * gt->up[1] + p[2] * gt->up[2] - gt->floor_h;
         }
-    double r = 0.07;
-    if (m) {
-        qsort(h, (size_t)m, sizeof *h, cmp_double);
-        r = h[m / 20];
-    }
-    free(h);
-    return r;
+    return fifth_percentile(h, m, 0.07);
 }
 
-/* A foot's planted height: the 5th percentile of its lowest point's height over the floor. */
-static double planted_low(const kire_track3d *t, int F, int side)
+/* A foot's planted height: the 5th percentile of its lowest point's height over the floor (h: F doubles of work). */
+static double planted_low(const kire_track3d *t, int F, int side, double *h)
 {
-    double *h = malloc((size_t)(F > 0 ? F : 1) * sizeof *h), r = 0;
     int m = 0;
-    for (int f = 0; h && f < F; f++)
+    for (int f = 0; f < F; f++)
         if (t->valid[f]) h[m++] = t->foot_low[(size_t)f * 2 + side];
-    if (m) {
-        qsort(h, (size_t)m, sizeof *h, cmp_double);
-        r = h[m / 20];
-    }
-    free(h);
-    return r;
+    return fifth_percentile(h, m, 0);
 }
 
 /* Fastest central-difference speed of a wrist relative to the pelvis over frames with valid neighbours. */
@@ -236,12 +230,14 @@ kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, ki
     if (F < 1) return kire_error_set(err, KIRE_ERR_ARG, "nothing to compare");
     double mp = 0, pa = 0, acc = 0, jit = 0, jitg = 0, slide = 0, pen = 0, flo = 0;
     long n = 0, na = 0, nj = 0, ns = 0;
-    double stand[2], plant_p[2] = {0, 0}, plant_g[2] = {0, 0};
+    double stand[2], plant_p[2] = {0, 0}, plant_g[2] = {0, 0}, *h = malloc((size_t)F * sizeof *h);
     int feet = gt->has_floor && pr->has_floor && gt->foot_low && pr->foot_low; /* penetration and floating measurable */
+    if (!h) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory scoring %d frames", F);
     for (int side = 0; side < 2; side++) {
-        stand[side] = standing_height(gt, F, side ? S_RANK : S_LANK);
-        if (feet) plant_p[side] = planted_low(pr, F, side), plant_g[side] = planted_low(gt, F, side);
+        stand[side] = standing_height(gt, F, side ? S_RANK : S_LANK, h);
+        if (feet) plant_p[side] = planted_low(pr, F, side, h), plant_g[side] = planted_low(gt, F, side, h);
     }
+    free(h);
     for (int f = 0; f < F; f++) {
         if (!pr->valid[f] || !gt->valid[f]) continue;
         double x[KIRE_SCORE_J][3], y[KIRE_SCORE_J][3], xa[KIRE_SCORE_J][3];
@@ -396,6 +392,14 @@ static void truth_feet(const kire_json *names, const kire_json *fr, double floor
     }
 }
 
+/* A truth file's world point p (a JSON [x, y, z]) in camera axes q: R (world to camera) times p minus the camera's place cp. */
+static void truth_point(double R[3][3], const double cp[3], const kire_json *p, double q[3])
+{
+    double w[3];
+    for (int c = 0; c < 3; c++) w[c] = kire_json_num(kire_json_at(p, (size_t)c), 0) - cp[c];
+    for (int r = 0; r < 3; r++) q[r] = R[r][0] * w[0] + R[r][1] * w[1] + R[r][2] * w[2];
+}
+
 /* hand_tip of a truth file, in camera axes: its "LeftHandTip" and "RightHandTip" joints (a Mixamo prefix
  * allowed); left NULL without both. Returns -1 out of memory, else 0. */
 static int truth_hands(const kire_json *names, const kire_json *fr, double R[3][3], const double cp[3], kire_track3d *t)
@@ -411,10 +415,9 @@ static int truth_hands(const kire_json *names, const kire_json *fr, double R[3][
     if (!(t->hand_tip = calloc(fr->n * 6 + 1, sizeof(float)))) return -1;
     for (size_t f = 0; f < fr->n; f++)
         for (int side = 0; side < 2; side++) {
-            const kire_json *p = kire_json_at(kire_json_get(&fr->child[f], "joints"), (size_t)tip[side]);
-            double w[3];
-            for (int c = 0; c < 3; c++) w[c] = kire_json_num(kire_json_at(p, (size_t)c), 0) - cp[c];
-            for (int r = 0; r < 3; r++) t->hand_tip[(f * 2 + side) * 3 + r] = (float)(R[r][0] * w[0] + R[r][1] * w[1] + R[r][2] * w[2]);
+            double q[3];
+            truth_point(R, cp, kire_json_at(kire_json_get(&fr->child[f], "joints"), (size_t)tip[side]), q);
+            for (int r = 0; r < 3; r++) t->hand_tip[(f * 2 + side) * 3 + r] = (float)q[r];
         }
     return 0;
 }
@@ -455,9 +458,8 @@ kire_status kire_track3d_from_truth(const char *path, kire_track3d *t, kire_erro
                 ok = 0;
                 continue;
             }
-            double w[3], q[3];
-            for (int c = 0; c < 3; c++) w[c] = kire_json_num(kire_json_at(p, (size_t)c), 0) - cp[c];
-            for (int r = 0; r < 3; r++) q[r] = Rm[r][0] * w[0] + Rm[r][1] * w[1] + Rm[r][2] * w[2];
+            double q[3];
+            truth_point(Rm, cp, p, q);
             set_joint(t, (int)f, k, q[0], q[1], q[2]);
         }
         finish_spine(t, (int)f);

@@ -902,6 +902,24 @@ static void test_fit_swinging_foot_toward_camera(void **state)
     assert_true(swinging > 0.02);
 }
 
+/* A contact let go for one frame at 30 fps (BlazePose's doubt, as on the
+ * walk toward the camera, where the two runs' footprints lay 0.4 m apart)
+ * is one contact; two frames at 30 fps is a lift, two at 60 fps is not;
+ * frames before the first run and after the last stay let go. */
+static void test_fit_closes_one_frame_contact_gaps(void **state)
+{
+    (void)state;
+    uint8_t a[] = {0, 1, 1, 0, 1, 1, 0, 0, 1, 1, 0};
+    const uint8_t a30[] = {0, 1, 1, 1, 1, 1, 0, 0, 1, 1, 0};
+    uint8_t b[sizeof a];
+    memcpy(b, a, sizeof a);
+    kire_fit_close_contact_gaps(a, (int)sizeof a, 30);
+    assert_memory_equal(a, a30, sizeof a);
+    const uint8_t b60[] = {0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0};
+    kire_fit_close_contact_gaps(b, (int)sizeof b, 60);
+    assert_memory_equal(b, b60, sizeof b);
+}
+
 static void test_fit_plants_feet_and_keeps_jumps(void **state)
 {
     (void)state;
@@ -1042,6 +1060,7 @@ int main(void)
         cmocka_unit_test(test_fit_straight_leg_does_not_snap),
         cmocka_unit_test(test_fit_plants_feet_and_keeps_jumps),
         cmocka_unit_test(test_fit_swinging_foot_toward_camera),
+        cmocka_unit_test(test_fit_closes_one_frame_contact_gaps),
         cmocka_unit_test(test_fit_keeps_toes_over_the_floor),
         cmocka_unit_test(test_convert_shared_clips),
     };

@@ -82,6 +82,10 @@ int kire_fit_solve_root(const float *image, const v3 *W, double focal, double cx
  * 0.3 s on either side; returns how many. */
 int kire_fit_find_cuts(const kire_landmarks *lm, int first, int last, uint8_t *cut);
 
+/* A contact's frames (on: 1 planted) with every gap between two runs shorter
+ * than CONTACT_GAP_S (0.05 s) closed: no foot steps in a frame (solve.c). */
+void kire_fit_close_contact_gaps(uint8_t *on, int n, double fps);
+
 /* The whole-clip solve (solve.c): target points T[(f - first) * 33 + k] for
  * source frames first..last in world axes with the floor at Y = 0, nothing
  * smoothed across a cut (cut as kire_fit_find_cuts marks them); fills the

@@ -75,6 +75,10 @@
 #define FLOOR_SPREAD_FULL 1.0
 /* Height (m over the floor) at which a planted heel or toe is let go. */
 #define CONTACT_H_OFF 0.18
+/* A contact let go for less than this (s) and planted again was never let go: no foot steps in
+ * a frame, and each run gets its own footprint, so one frame's doubt (the walk toward the camera,
+ * where the world's feet move with the body) moved the foot 0.4 m between two (detect_contact). */
+#define CONTACT_GAP_S 0.05
 /* A turn of the shoulders or hips between two frames beyond this (radians)
  * is no one's (a spin kick turns 55 degrees a frame at 30 fps): BlazePose
  * took front for back (relabel_facing). What a frame relabelled costs, and
@@ -650,7 +654,8 @@ static double swing_speed(const double *vimg, int n, int i)
  * (and faster than SWING_ON, or SWING_OFF once planted) is swinging,
  * however slowly: a foot swung toward the camera barely moves in the
  * picture and BlazePose's depth barely sees the stride, but the planted
- * foot stands stiller. */
+ * foot stands stiller. Gaps between runs under CONTACT_GAP_S are closed
+ * (kire_fit_close_contact_gaps). */
 static void detect_contact(const clip *c, int k, double floor_y, const double *vimg, const double *other, uint8_t *on)
 {
     /* Heights in m over the floor, world speeds in m/s, image speeds in body heights per second;
@@ -667,11 +672,23 @@ static void detect_contact(const clip *c, int k, double floor_y, const double *v
         else state = h < h_on && (v < v_on || (vimg[i] < vi_on && !(faster && vs > SWING_ON)));
         on[i] = (uint8_t)state;
     }
+    kire_fit_close_contact_gaps(on, c->n, c->fps);
     for (int i = 0; i < c->n;) {
         if (!on[i]) { i++; continue; }
         int j = i;
         while (j < c->n && on[j]) j++;
         if ((j - i) < min_run * c->fps) memset(on + i, 0, (size_t)(j - i));
+        i = j;
+    }
+}
+
+void kire_fit_close_contact_gaps(uint8_t *on, int n, double fps)
+{
+    for (int i = 1; i < n;) {
+        if (on[i] || !on[i - 1]) { i++; continue; }
+        int j = i;
+        while (j < n && !on[j]) j++;
+        if (j < n && j - i < CONTACT_GAP_S * fps) memset(on + i, 1, (size_t)(j - i));
         i = j;
     }
 }

@@ -892,6 +892,53 @@ static double left_ankle_toward_camera(int swing)
     return s;
 }
 
+/* A walk across the picture at 0.9 m/s whose world landmarks do not see
+ * the stride (both feet move with the hips), the left foot standing still
+ * in the picture for frames 10-24 and 40-54 and swinging between at twice
+ * the body's rate: its two footprints lie 0.8 m apart and the swing must
+ * carry it from one to the other. Returns the largest change of the
+ * fitted left ankle's speed from one frame to the next over frames 15-50
+ * (m/frame^2). */
+static double left_ankle_step_jolt(void)
+{
+    kire_landmarks lm;
+    g_walk = 0.9;
+    make_landmarks(&lm, 65);
+    g_walk = 0.5;
+    for (int f = 10; f < 65; f++)
+        for (int k = 27; k <= 31; k += 2) { /* the left foot: 27, 29, 31 */
+            float *p = &lm.image[((size_t)f * KIRE_POSE_N + k) * 5];
+            const float *p10 = &lm.image[((size_t)10 * KIRE_POSE_N + k) * 5], *p25 = &lm.image[((size_t)25 * KIRE_POSE_N + k) * 5];
+            const float *pg = &lm.image[((size_t)(f < 25 ? 25 : f < 40 ? f : 39) * KIRE_POSE_N + k) * 5];
+            for (int c = 0; c < 2; c++) p[c] = p10[c] + 2 * (pg[c] - p25[c]);
+        }
+    kire_motion m;
+    kire_fit_info fi;
+    float *w = fit_joints(&lm, NULL, &m, &fi);
+    double jolt = 0, last = 0;
+    for (int f = 15; f < 50; f++) {
+        const float *p = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LFOOT) * 3], *q = p + KIRE_J_COUNT * 3;
+        double s = hypot(q[0] - p[0], q[2] - p[2]);
+        if (f > 15) jolt = fmax(jolt, fabs(s - last));
+        last = s;
+    }
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+    return jolt;
+}
+
+/* The lock eases out of one footprint and into the next over the whole
+ * swing: the foot speeds up and slows down (its speed changed by 95
+ * mm/frame between two frames with locks eased over 0.1 s, by 46 now). */
+static void test_fit_swings_from_footprint_to_footprint(void **state)
+{
+    (void)state;
+    double jolt = left_ankle_step_jolt();
+    print_message("from one footprint to the next: the ankle's speed changes by %.1f mm/frame at most\n", 1000 * jolt);
+    assert_true(jolt < 0.065);
+}
+
 static void test_fit_swinging_foot_toward_camera(void **state)
 {
     (void)state;
@@ -1061,6 +1108,7 @@ int main(void)
         cmocka_unit_test(test_fit_plants_feet_and_keeps_jumps),
         cmocka_unit_test(test_fit_swinging_foot_toward_camera),
         cmocka_unit_test(test_fit_closes_one_frame_contact_gaps),
+        cmocka_unit_test(test_fit_swings_from_footprint_to_footprint),
         cmocka_unit_test(test_fit_keeps_toes_over_the_floor),
         cmocka_unit_test(test_convert_shared_clips),
     };

@@ -79,6 +79,10 @@
  * a frame, and each run gets its own footprint, so one frame's doubt (the walk toward the camera,
  * where the world's feet move with the body) moved the foot 0.4 m between two (detect_contact). */
 #define CONTACT_GAP_S 0.05
+/* A lock eases in and out over half the gap to the point's next contact (at least 0.1 s, at most
+ * this, s): the foot leaves one footprint and reaches the next over its whole swing, not in three
+ * frames (contact_correction). */
+#define LOCK_EASE_MAX_S 0.5
 /* A turn of the shoulders or hips between two frames beyond this (radians)
  * is no one's (a spin kick turns 55 degrees a frame at 30 fps): BlazePose
  * took front for back (relabel_facing). What a frame relabelled costs, and
@@ -696,10 +700,23 @@ void kire_fit_close_contact_gaps(uint8_t *on, int n, double fps)
 static double clamp01(double x) { return x < 0 ? 0 : (x > 1 ? 1 : x); }
 
 /* Correction that locks point k where on[] (anchor: its mean position over
- * each run, on the floor), eased out over `ramp` frames; its strength (0..1)
+ * each run, on the floor), eased in and out (ease_frames: at least `ramp`
+ * frames, up to half the gap to the next run); its strength (0..1)
  * in wt, to be multiplied in. The lock lets go gradually as the point rises
  * above the run's mean height (from 4 to 10 cm), so a foot that starts to
  * lift is released without a pop. */
+/* Frames over which a lock eases in or out, from frame `from` (the first
+ * let-go frame) going `dir` (-1: back, before a run; +1: on, after it):
+ * half the gap to the point's next run that way, at least `ramp` and at
+ * most LOCK_EASE_MAX_S (or that where no run follows). */
+static int ease_frames(const clip *c, const uint8_t *on, int from, int dir, int ramp)
+{
+    int most = (int)lround(LOCK_EASE_MAX_S * c->fps), g = 0, f = from;
+    while (f >= 0 && f < c->n && !on[f]) f += dir, g++;
+    int len = f >= 0 && f < c->n ? g / 2 : most; /* no run that way: the longest */
+    return len < ramp ? ramp : len > most ? most : len;
+}
+
 static void contact_correction(const clip *c, int k, const uint8_t *on, double floor_y, int ramp, v3 *corr, double *wt)
 {
     for (int i = 0; i < c->n; i++) corr[i] = V(0, 0, 0), wt[i] = 0;
@@ -716,13 +733,13 @@ static void contact_correction(const clip *c, int k, const uint8_t *on, double f
             double w = clamp01((0.10 - (c->P[f * N33 + k].y - h_run)) / 0.06);
             corr[f] = d, wt[f] = w;
         }
-        for (int r = 1; r <= ramp; r++) {
-            double u = 1 - (double)r / (ramp + 1), w = u * u * (3 - 2 * u);
-            int fs[2] = {i - r, j - 1 + r};
-            v3 cb[2] = {corr[i], corr[j - 1]};
-            double wb[2] = {wt[i], wt[j - 1]};
-            for (int e = 0; e < 2; e++)
-                if (fs[e] >= 0 && fs[e] < c->n && w * wb[e] > wt[fs[e]]) corr[fs[e]] = cb[e], wt[fs[e]] = w * wb[e];
+        for (int e = 0; e < 2; e++) { /* eased in before the run (e = 0) and out after it */
+            int len = ease_frames(c, on, e ? j : i - 1, e ? 1 : -1, ramp);
+            for (int r = 1; r <= len; r++) {
+                double u = 1 - (double)r / (len + 1), w = u * u * (3 - 2 * u), wb = wt[e ? j - 1 : i];
+                int f = e ? j - 1 + r : i - r;
+                if (f >= 0 && f < c->n && w * wb > wt[f]) corr[f] = corr[e ? j - 1 : i], wt[f] = w * wb;
+            }
         }
         i = j;
     }

@@ -26,6 +26,8 @@ static double g_tilt = 0;     /* radians: the camera pitched down */
 static double g_spin = -1;    /* s: when the person spins a full turn about the vertical (in 0.5 s); < 0 none */
 static double g_stance = 0;   /* m: each foot this much farther out to its side (the knees half as much) */
 static double g_switch = -1;  /* s: when the feet change sides (crossing in 0.2 s, as in a switch step); < 0 none */
+static double g_split = 0;    /* m: the left leg this much forward (+Z), the right as much back */
+static double g_yaw = 0;      /* radians: the person turned about the vertical throughout (pi/2: side-on) */
 
 static void make_landmarks(kire_landmarks *lm, int n)
 {
@@ -94,6 +96,12 @@ static void make_landmarks(kire_landmarks *lm, int n)
         SETP(9, 0.03, 0.62, 0.08);
         SETP(10, -0.03, 0.62, 0.08);
 #undef SETP
+        for (int k = 25; k <= 32; k++) P[k][2] += (k % 2 ? 1 : -1) * g_split * (k <= 26 ? 0.5 : 1);
+        if (g_yaw != 0)
+            for (int k = 0; k < KIRE_POSE_N; k++) {
+                double x = P[k][0], z = P[k][2];
+                P[k][0] = x * cos(g_yaw) + z * sin(g_yaw), P[k][2] = -x * sin(g_yaw) + z * cos(g_yaw);
+            }
         if (g_spin >= 0 && t > g_spin) { /* a full turn about the vertical, smoothly started and stopped */
             double u = fmin((t - g_spin) / 0.5, 1), a = 2 * M_PI * (u - sin(2 * M_PI * u) / (2 * M_PI)), ca = cos(a), sa = sin(a);
             for (int k = 0; k < KIRE_POSE_N; k++) {
@@ -477,6 +485,58 @@ static void test_fit_relabels_lost_legs(void **state)
     free(w);
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
+}
+
+/* Frame f as BlazePose gets a person seen from the side wrong: the legs'
+ * labels exchanged in the picture (which foot is forward), while its world
+ * landmarks keep each leg on its own hip's side (each leg's points
+ * reflected across the pelvis's middle). */
+static void exchange_legs_front_back(kire_landmarks *lm, int f)
+{
+    swap_frame(lm, f, 12, 16);
+    float *W = &lm->world[(size_t)f * KIRE_POSE_N * 3];
+    double m[3], u[3], n = 0;
+    for (int c = 0; c < 3; c++) m[c] = 0.5 * (W[23 * 3 + c] + W[24 * 3 + c]), u[c] = W[23 * 3 + c] - W[24 * 3 + c], n += u[c] * u[c];
+    for (int k = 25; k <= 32; k++) {
+        double d = 0;
+        for (int c = 0; c < 3; c++) d += (W[k * 3 + c] - m[c]) * u[c] / n;
+        for (int c = 0; c < 3; c++) W[k * 3 + c] -= (float)(2 * d * u[c]);
+    }
+}
+
+/* Which foot is forward, exchanged for 16 frames on a person standing
+ * side-on with the feet 0.6 m apart front to back (the walk from the side,
+ * where BlazePose does this at every step): the legs come out where they
+ * stand, and the hips keep facing as the shoulders do (swapped with the
+ * legs, they turned the pelvis half round against the chest). */
+static void test_fit_puts_back_legs_exchanged_front_to_back(void **state)
+{
+    (void)state;
+    kire_landmarks lm, bad;
+    g_split = 0.3, g_yaw = M_PI / 2;
+    make_standing_pair(&lm, &bad, 90);
+    g_split = 0, g_yaw = 0;
+    for (int f = 42; f < 58; f++) exchange_legs_front_back(&bad, f);
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&bad, NULL, &m1, &i1);
+    double worst = 0, twist = 0;
+    for (int f = 0; f < m1.n_frames; f++) {
+        for (int j = 0; j < KIRE_J_COUNT; j++) worst = fmax(worst, joint_dist(w0, w1, (size_t)f * KIRE_J_COUNT + j));
+        const float *p = &w1[(size_t)f * KIRE_J_COUNT * 3];
+        double h[2] = {p[KIRE_J_LUPLEG * 3] - p[KIRE_J_RUPLEG * 3], p[KIRE_J_LUPLEG * 3 + 2] - p[KIRE_J_RUPLEG * 3 + 2]};
+        double s[2] = {p[KIRE_J_LARM * 3] - p[KIRE_J_RARM * 3], p[KIRE_J_LARM * 3 + 2] - p[KIRE_J_RARM * 3 + 2]};
+        twist = fmax(twist, fabs(atan2(h[0] * s[1] - h[1] * s[0], h[0] * s[0] + h[1] * s[1])));
+    }
+    print_message("legs exchanged front to back 16 frames: %d relabelled, largest joint difference %.4f m, hips and shoulders "
+                  "%.0f degrees apart at most\n", i1.swaps_repaired, worst, twist * 180 / M_PI);
+    assert_int_equal(i0.swaps_repaired, 0);
+    assert_true(i1.swaps_repaired >= 16 && i1.swaps_repaired <= 19);
+    assert_true(worst < 0.015);
+    assert_true(twist < M_PI / 4);
+    free(w0), free(w1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&lm), kire_landmarks_free(&bad);
 }
 
 static void test_fit_stands_leaning_landmarks_upright(void **state)
@@ -1097,6 +1157,7 @@ int main(void)
         cmocka_unit_test(test_fit_solves_shots_apart),
         cmocka_unit_test(test_fit_repairs_swaps_and_flips),
         cmocka_unit_test(test_fit_relabels_lost_legs),
+        cmocka_unit_test(test_fit_puts_back_legs_exchanged_front_to_back),
         cmocka_unit_test(test_fit_turns_back_facing_flips),
         cmocka_unit_test(test_fit_removes_jitter),
         cmocka_unit_test(test_fit_steadies_a_trembling_hand),

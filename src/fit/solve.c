@@ -101,6 +101,12 @@
 #define LIMB_SWAP_RATIO 0.25
 #define LIMB_LINK_S 0.3
 #define LIMB_CHAIN_S 0.5
+/* Where that cost cannot tell (a foot swung past the other between the two frames), the foot that
+ * stood still tells: a labelling under which one foot (ankle, heel, toe) moved less than
+ * LIMB_STILL body heights, and less than LIMB_STILL_RATIO of the nearest the other labelling
+ * leaves either foot, links the frames (limb_still_link). */
+#define LIMB_STILL 0.1
+#define LIMB_STILL_RATIO 0.25
 
 static const int swap_pairs[16][2] = {{1, 4}, {2, 5}, {3, 6}, {7, 8}, {9, 10}, {11, 12}, {13, 14}, {15, 16},
                                       {17, 18}, {19, 20}, {21, 22}, {23, 24}, {25, 26}, {27, 28}, {29, 30}, {31, 32}};
@@ -273,25 +279,74 @@ static void limb_miss(const clip *c, int group, int a, int b, int i, double e[2]
 
 enum { LINK_SAME, LINK_SWAP, LINK_NONE };
 
+/* The link from frame b to frame i told by the foot that stood still
+ * between them (LIMB_STILL): for each labelling, the least a foot moved
+ * (mean of its ankle, heel and toe, body heights); LINK_NONE where
+ * neither labelling has a foot clearly still. */
+static int limb_still_link(const clip *c, int b, int i, double body_px)
+{
+    double least[2];
+    for (int s = 0; s < 2; s++) {
+        least[s] = 1e300;
+        for (int side = 0; side < 2; side++) {
+            double d = 0;
+            for (int p = 13; p < 16; p++) { /* ankles, heels, toes */
+                const float *x = c->px[b * N33 + swap_pairs[p][side]], *y = c->px[i * N33 + swap_pairs[p][s ? 1 - side : side]];
+                d += hypot(y[0] - x[0], y[1] - x[1]) / 3;
+            }
+            least[s] = fmin(least[s], d / body_px);
+        }
+    }
+    for (int s = 0; s < 2; s++)
+        if (least[s] < LIMB_STILL && least[s] < LIMB_STILL_RATIO * least[1 - s]) return s ? LINK_SWAP : LINK_SAME;
+    return LINK_NONE;
+}
+
+/* Frame i's legs relabelled. Where its hips face the way its shoulders do
+ * (their left-to-right lines within 90 degrees), the hips were right and
+ * the legs alone were exchanged (which foot is forward, seen from the
+ * side): the legs swap and each is reflected across the pelvis's middle
+ * onto its own hip's side (world points; the picture's swap). Where they
+ * face apart, BlazePose took the hips with the legs: both swap. */
+static void swap_legs(clip *c, int i)
+{
+    v3 *P = &c->P[i * N33], hl = P[KIRE_LM_LEFT_HIP], hr = P[KIRE_LM_RIGHT_HIP];
+    if (dot(sub(hl, hr), sub(P[KIRE_LM_LEFT_SHOULDER], P[KIRE_LM_RIGHT_SHOULDER])) <= 0) {
+        swap_labels(c, i, 3);
+        return;
+    }
+    swap_labels(c, i, 1);
+    v3 m = mid(hl, hr), u = unit(sub(hl, hr));
+    for (int k = KIRE_LM_LEFT_KNEE; k <= KIRE_LM_RIGHT_FOOT_INDEX; k++) {
+        v3 q = sub(P[k], m);
+        P[k] = add(m, sub(q, mul(u, 2 * dot(q, u))));
+    }
+}
+
 /* Stage 2b. BlazePose swaps the legs for a stretch of frames, at once or
  * where it loses them (both labels fall on one foot for a frame or two and
  * come back exchanged), the feet standing where they were. Only the frames
  * where the legs lie apart in the picture (limbs_apart) can tell: each is
  * linked to the one before it (within LIMB_LINK_S, in one shot) as
  * labelled the same way, or swapped, where one costs LIMB_SWAP_RATIO of
- * the other or less (limb_miss); otherwise not linked. Along a chain of
+ * the other or less (limb_miss), or where a foot stood still under one
+ * labelling only (limb_still_link: the walk from the side, whose feet
+ * BlazePose loses as one passes the other); otherwise not linked. Along a chain of
  * links the labels are known but for one choice: the labelling that holds
  * on at least three quarters of a chain spanning LIMB_CHAIN_S or more is
  * taken (the labels are right most of the time, but not always: on the
  * mocap dance at 35 degrees BlazePose has them wrong on 19 of 43 linked
  * frames), and a chain too short or too evenly split is left as it is; a
  * doubtful link ends its chain, so no mistake reaches past it. Frames
- * between two relabelled linked ones are relabelled too. The hips are
- * relabelled with the legs: BlazePose's world landmarks keep the legs on
- * their hips' sides even when it swaps them, so legs exchanged alone would
- * cross (on the mocap dance from the front 14 frames with the knees and
- * ankles 10 cm or more past each other along the pelvis; 0 in the truth).
- * Returns the frames relabelled. */
+ * between two relabelled linked ones are relabelled too. BlazePose's world
+ * landmarks keep the legs on their hips' sides even when it swaps them, so
+ * legs exchanged alone would cross (on the mocap dance from the front 14
+ * frames with the knees and ankles 10 cm or more past each other along the
+ * pelvis; 0 in the truth): swap_legs reflects them onto their own sides,
+ * or swaps the hips with them where those face against the shoulders
+ * (swapped with the legs everywhere, the hips turned half round against
+ * the chest for 3-13 frames on the kick and the dance). Returns the frames
+ * relabelled. */
 static int relabel_legs(clip *c, double body_px)
 {
     int n = c->n, gap = (int)lround(LIMB_LINK_S * c->fps), m = 0, relabelled = 0;
@@ -309,6 +364,7 @@ static int relabel_legs(clip *c, double body_px)
         double e[2];
         limb_miss(c, 1, a, b, i, e);
         link[k] = e[1] < LIMB_SWAP_RATIO * e[0] ? LINK_SWAP : e[0] < LIMB_SWAP_RATIO * e[1] ? LINK_SAME : LINK_NONE;
+        if (link[k] == LINK_NONE) link[k] = (uint8_t)limb_still_link(c, b, i, body_px);
     }
     for (int k = 0, j; k < m; k = j) { /* a chain: at[k..j) */
         int swapped = 0;
@@ -322,7 +378,7 @@ static int relabel_legs(clip *c, double body_px)
         if (!flip[k]) continue;
         int end = k + 1 < m && flip[k + 1] && link[k + 1] != LINK_NONE ? at[k + 1] : at[k] + 1;
         for (int i = at[k]; i < end; i++)
-            if (c->present[i]) swap_labels(c, i, 3), relabelled++;
+            if (c->present[i]) swap_legs(c, i), relabelled++;
     }
     free(at), free(link);
     return relabelled;

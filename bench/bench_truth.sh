@@ -27,17 +27,17 @@ CACHE="$BUILD/bench-cache/$key"
 mkdir -p "$CACHE"
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-echo "| clip | method | frames | MPJPE mm | PA-MPJPE mm | accel err mm/f² | jitter mm/f³ (truth) | foot slide mm/f | penetration / floating mm | bone std mm | hand peak | hand turn jitter °/f³ (truth) | L/R swapped frames |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| clip | method | frames | MPJPE mm | PA-MPJPE mm | accel err mm/f² | jitter mm/f³ (truth) | foot slide mm/f | penetration / floating mm | bone std mm | hand peak | hand turn jitter °/f³ (truth) | L/R swapped frames | twisted frames |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 echo "[" > "$T/all.json"
 first=1
 row() { # clip method json
   local j="$3"
   get() { echo "$j" | sed -n "s/.*\"$1\": \([-0-9.a-z]*\).*/\1/p"; }
-  printf "| %s | %s | %s | %s | %s | %s | %s (%s) | %s | %s / %s | %s | %s | %s (%s) | %s |\n" "$1" "$2" "$(get frames)" \
+  printf "| %s | %s | %s | %s | %s | %s | %s (%s) | %s | %s / %s | %s | %s | %s (%s) | %s | %s |\n" "$1" "$2" "$(get frames)" \
     "$(get mpjpe_mm)" "$(get pa_mpjpe_mm)" "$(get accel_err_mm)" "$(get jitter_mm)" "$(get jitter_true_mm)" \
     "$(get foot_slide_mm)" "$(get penetration_mm)" "$(get floating_mm)" "$(get bone_std_mm)" "$(get hand_peak_ratio)" \
-    "$(get hand_turn_jitter_deg)" "$(get hand_turn_jitter_true_deg)" "$(get swapped_frames)"
+    "$(get hand_turn_jitter_deg)" "$(get hand_turn_jitter_true_deg)" "$(get swapped_frames)" "$(get twisted_frames)"
   [[ $first == 1 ]] || echo "," >> "$T/all.json"
   first=0
   echo "{\"clip\": \"$1\", \"method\": \"$2\", \"scores\": $j}" >> "$T/all.json"

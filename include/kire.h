@@ -1237,6 +1237,9 @@ typedef struct kire_score {
     int swapped_frames;        /* frames whose arms or legs lie on the truth's other side: the elbows and wrists
                                   (knees and ankles) swapped are less than half as far off as unswapped, which are
                                   over 10 cm off */
+    int twisted_frames;        /* frames of the prediction whose shoulders' left-to-right line turns more than 90
+                                  degrees from the hips' about the up axis: a spine no one can twist (the truth
+                                  clips' most is 54) */
 } kire_score;
 
 /* Scores pred against truth, frame k against frame k. KIRE_ERR_ARG when

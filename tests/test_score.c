@@ -4,7 +4,8 @@
  * errors at 0 while MPJPE sees the rotation; alternating noise gives the
  * expected acceleration error; constant bones have zero spread; frames with
  * the arms or legs swapped are counted; a foot under the floor and a foot
- * lifted in contact are told apart from a skeleton with higher toes; a hand
+ * lifted in contact are told apart from a skeleton with higher toes; frames
+ * whose shoulders turn more than 90 degrees from the hips are counted; a hand
  * turning steadily and a hand trembling about its wrist give their known
  * turn jitters.
  */
@@ -98,6 +99,30 @@ static void test_swapped_frames(void **state)
     assert_int_equal(s.swapped_frames, 6);
     kire_track3d_free(&a);
     kire_track3d_free(&b);
+}
+
+/* Frames whose shoulders turn more than 90 degrees from the hips about the
+ * up axis are counted (60 degrees is a twist people make), truth or not. */
+static void test_twisted_frames(void **state)
+{
+    (void)state;
+    kire_track3d a;
+    make(&a, 20);
+    a.has_floor = 1, a.up[1] = 1; /* Y up */
+    for (int f = 0; f < 20; f++) {
+        double turn = f < 5 ? 0 : f < 10 ? M_PI / 3 : f < 13 ? 2 * M_PI / 3 : M_PI; /* 5, 5, 3 and 7 frames */
+        float *p = &a.pos[(size_t)f * KIRE_SCORE_J * 3];
+        for (int side = 0; side < 2; side++) {
+            double x = side ? -0.2 : 0.2; /* left (4, 10) at +X, right (5, 11) at -X */
+            p[(10 + side) * 3] = (float)x, p[(10 + side) * 3 + 2] = 3;
+            p[(4 + side) * 3] = (float)(x * cos(turn)), p[(4 + side) * 3 + 2] = (float)(3 + x * sin(turn));
+        }
+    }
+    kire_score s;
+    kire_error err;
+    assert_int_equal(kire_score_tracks(&a, &a, &s, &err), KIRE_OK);
+    assert_int_equal(s.twisted_frames, 10);
+    kire_track3d_free(&a);
 }
 
 static void test_jitter_and_bones(void **state)
@@ -241,6 +266,7 @@ int main(void)
         cmocka_unit_test(test_identical_and_aligned),
         cmocka_unit_test(test_jitter_and_bones),
         cmocka_unit_test(test_swapped_frames),
+        cmocka_unit_test(test_twisted_frames),
         cmocka_unit_test(test_floor_contacts),
         cmocka_unit_test(test_hand_turn_jitter),
         cmocka_unit_test(test_bvh_feet),

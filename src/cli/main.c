@@ -824,7 +824,7 @@ static int cmd_score(int argc, char **argv)
     const double vals[] = {s.mpjpe_mm, s.pa_mpjpe_mm, s.accel_err_mm, s.jitter_mm, s.jitter_true_mm, s.foot_slide_mm,
                            s.penetration_mm, s.floating_mm, s.bone_std_mm, s.hand_peak_ratio, s.hand_turn_jitter_deg,
                            s.hand_turn_jitter_true_deg};
-    printf("{\"frames\": %d, \"swapped_frames\": %d", s.frames, s.swapped_frames);
+    printf("{\"frames\": %d, \"swapped_frames\": %d, \"twisted_frames\": %d", s.frames, s.swapped_frames, s.twisted_frames);
     for (size_t k = 0; k < sizeof vals / sizeof vals[0]; k++) {
         if (isfinite(vals[k])) printf(", \"%s\": %.3f", names[k], vals[k]);
         else printf(", \"%s\": null", names[k]);

@@ -186,6 +186,19 @@ static int swapped(const kire_track3d *pr, const kire_track3d *gt, int f)
     return 0;
 }
 
+/* Whether frame f's shoulders' left-to-right line, seen along up (unit),
+ * turns more than 90 degrees from its hips'. */
+static int twisted(const kire_track3d *t, const double *up, int f)
+{
+    double h[3], s[3], hu = 0, su = 0, d = 0;
+    for (int c = 0; c < 3; c++) {
+        h[c] = P(t, f, S_LHIP)[c] - P(t, f, S_RHIP)[c], s[c] = P(t, f, S_LSH)[c] - P(t, f, S_RSH)[c];
+        hu += h[c] * up[c], su += s[c] * up[c];
+    }
+    for (int c = 0; c < 3; c++) d += (h[c] - hu * up[c]) * (s[c] - su * up[c]);
+    return d < 0;
+}
+
 static double hand_peak_ratio(const kire_track3d *pr, const kire_track3d *gt, int F)
 {
     double r = 0;
@@ -248,6 +261,7 @@ kire_status kire_score_tracks(const kire_track3d *pr, const kire_track3d *gt, ki
             }
         procrustes((const double(*)[3])x, (const double(*)[3])y, KIRE_SCORE_J, xa);
         if (pr != gt) o->swapped_frames += swapped(pr, gt, f);
+        o->twisted_frames += twisted(pr, pr->has_floor ? pr->up : gt->up, f);
         for (int j = 0; j < KIRE_SCORE_J; j++) {
             mp += sqrt(pow(x[j][0] - y[j][0], 2) + pow(x[j][1] - y[j][1], 2) + pow(x[j][2] - y[j][2], 2));
             pa += sqrt(pow(xa[j][0] - y[j][0], 2) + pow(xa[j][1] - y[j][1], 2) + pow(xa[j][2] - y[j][2], 2));

@@ -305,9 +305,10 @@ static int limb_still_link(const clip *c, int b, int i, double body_px)
 /* Frame i's legs relabelled. Where its hips face the way its shoulders do
  * (their left-to-right lines within 90 degrees), the hips were right and
  * the legs alone were exchanged (which foot is forward, seen from the
- * side): the legs swap and each is reflected across the pelvis's middle
- * onto its own hip's side (world points; the picture's swap). Where they
- * face apart, BlazePose took the hips with the legs: both swap. */
+ * side): the legs swap and each one's world points are reflected across
+ * the pelvis's middle onto its own hip's side (its picture points only
+ * swap). Where they face apart, BlazePose took the hips with the legs:
+ * both swap. */
 static void swap_legs(clip *c, int i)
 {
     v3 *P = &c->P[i * N33], hl = P[KIRE_LM_LEFT_HIP], hr = P[KIRE_LM_RIGHT_HIP];
@@ -755,12 +756,6 @@ void kire_fit_close_contact_gaps(uint8_t *on, int n, double fps)
 
 static double clamp01(double x) { return x < 0 ? 0 : (x > 1 ? 1 : x); }
 
-/* Correction that locks point k where on[] (anchor: its mean position over
- * each run, on the floor), eased in and out (ease_frames: at least `ramp`
- * frames, up to half the gap to the next run); its strength (0..1)
- * in wt, to be multiplied in. The lock lets go gradually as the point rises
- * above the run's mean height (from 4 to 10 cm), so a foot that starts to
- * lift is released without a pop. */
 /* Frames over which a lock eases in or out, from frame `from` (the first
  * let-go frame) going `dir` (-1: back, before a run; +1: on, after it):
  * half the gap to the point's next run that way, at least `ramp` and at
@@ -773,6 +768,12 @@ static int ease_frames(const clip *c, const uint8_t *on, int from, int dir, int 
     return len < ramp ? ramp : len > most ? most : len;
 }
 
+/* Correction that locks point k where on[] (anchor: its mean position over
+ * each run, on the floor), eased in and out (ease_frames: at least `ramp`
+ * frames, up to half the gap to the next run); its strength (0..1)
+ * in wt, to be multiplied in. The lock lets go gradually as the point rises
+ * above the run's mean height (from 4 to 10 cm), so a foot that starts to
+ * lift is released without a pop. */
 static void contact_correction(const clip *c, int k, const uint8_t *on, double floor_y, int ramp, v3 *corr, double *wt)
 {
     for (int i = 0; i < c->n; i++) corr[i] = V(0, 0, 0), wt[i] = 0;

@@ -28,6 +28,8 @@ static double g_stance = 0;   /* m: each foot this much farther out to its side 
 static double g_switch = -1;  /* s: when the feet change sides (crossing in 0.2 s, as in a switch step); < 0 none */
 static double g_split = 0;    /* m: the left leg this much forward (+Z), the right as much back */
 static double g_yaw = 0;      /* radians: the person turned about the vertical throughout (pi/2: side-on) */
+static double g_elbow = 0.7;  /* radians: the waving left arm's elbow bend */
+static double g_knee_hz = 0.5; /* Hz: the right knee's bend and straightening */
 
 static void make_landmarks(kire_landmarks *lm, int n)
 {
@@ -45,16 +47,16 @@ static void make_landmarks(kire_landmarks *lm, int n)
         double P[KIRE_POSE_N][3] = {{0}};
 #define SETP(k, x, y, z) (P[k][0] = (x), P[k][1] = (y), P[k][2] = (z))
         double wave = 0.8 * sin(2 * M_PI * 0.7 * t); /* left arm raised and lowered */
-        double knee = 0.6 * (0.5 - 0.5 * cos(2 * M_PI * 0.5 * t));
+        double knee = 0.6 * (0.5 - 0.5 * cos(2 * M_PI * g_knee_hz * t));
         SETP(23, 0.1, 0, 0);
         SETP(24, -0.1, 0, 0);
         SETP(11, 0.18, 0.5, 0);
         SETP(12, -0.18, 0.5, 0);
-        /* left arm: from the shoulder out and up by 'wave' radians, elbow bent 40 degrees forward */
+        /* left arm: from the shoulder out and up by 'wave' radians, elbow bent g_elbow forward */
         double ua = 0.28, fa = 0.25;
         double ex = 0.18 + ua * cos(wave), ey = 0.5 + ua * sin(wave);
         SETP(13, ex, ey, 0);
-        double wx = ex + fa * cos(wave) * cos(0.7), wy = ey + fa * sin(wave) * cos(0.7), wz = fa * sin(0.7);
+        double wx = ex + fa * cos(wave) * cos(g_elbow), wy = ey + fa * sin(wave) * cos(g_elbow), wz = fa * sin(g_elbow);
         SETP(15, wx, wy, wz);
         SETP(17, wx + 0.07 * cos(wave), wy + 0.07 * sin(wave), wz - 0.03);
         SETP(19, wx + 0.08 * cos(wave), wy + 0.08 * sin(wave), wz + 0.03);
@@ -780,6 +782,67 @@ static void test_fit_removes_jitter(void **state)
     kire_landmarks_free(&lm), kire_landmarks_free(&noisy);
 }
 
+/* Mean |third difference| of joint j relative to the hips over n frames (m/frame^3). */
+static double joint_jitter(const float *w, int n, int j)
+{
+    double s = 0;
+    for (int f = 0; f + 3 < n; f++) {
+        double v = 0;
+        for (int d = 0; d < 3; d++) {
+            double p[4];
+            for (int e = 0; e < 4; e++)
+                p[e] = w[((size_t)(f + e) * KIRE_J_COUNT + j) * 3 + d] - w[((size_t)(f + e) * KIRE_J_COUNT) * 3 + d];
+            double jk = -p[0] + 3 * p[1] - 3 * p[2] + p[3];
+            v += jk * jk;
+        }
+        s += sqrt(v);
+    }
+    return s / (n - 3);
+}
+
+/* BlazePose's limbs come out a few per cent longer or shorter from frame to frame: here the waving
+ * left arm, held nearly straight (its wrist up to 1.9 m/s), has its forearm, and the right leg,
+ * bending and straightening at 1.5 Hz, its shin, up to 3 % longer or shorter (world landmarks; the
+ * picture is clean). Two-bone IK puts the elbow and the knee where the reach says, and near full
+ * reach a millimetre of reach is centimetres of bend: fitted that way, the elbow trembled more than
+ * the wrist and the knee than the ankle (mm/frame^3: 3.73 against 3.47, 1.86 against 1.29). The
+ * whole-clip solve smooths the first solve's elbows and knees and aims the limbs through them:
+ * neither may tremble more than its limb's end (now 1.42 against 3.35, 0.84 against 0.97). */
+static void test_fit_steadies_elbows_and_knees(void **state)
+{
+    (void)state;
+    kire_landmarks lm;
+    g_walk = 0, g_elbow = 0.15, g_knee_hz = 1.5;
+    make_landmarks(&lm, 120);
+    g_walk = 0.5, g_elbow = 0.7, g_knee_hz = 0.5;
+    unsigned seed = 11;
+    for (int f = 0; f < 120; f++) {
+        float *w = &lm.world[(size_t)f * KIRE_POSE_N * 3];
+        static const int fore[4] = {KIRE_LM_LEFT_WRIST, KIRE_LM_LEFT_PINKY, KIRE_LM_LEFT_INDEX, KIRE_LM_LEFT_THUMB};
+        static const int shin[3] = {KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_HEEL, KIRE_LM_RIGHT_FOOT_INDEX};
+        double sa = 1 + 0.03 * ((rand_r(&seed) / (double)RAND_MAX) * 2 - 1), sl = 1 + 0.03 * ((rand_r(&seed) / (double)RAND_MAX) * 2 - 1);
+        for (int c = 0; c < 3; c++) {
+            const float el = w[KIRE_LM_LEFT_ELBOW * 3 + c], kn = w[KIRE_LM_RIGHT_KNEE * 3 + c];
+            for (int k = 0; k < 4; k++) w[fore[k] * 3 + c] = (float)(el + sa * (w[fore[k] * 3 + c] - el));
+            for (int k = 0; k < 3; k++) w[shin[k] * 3 + c] = (float)(kn + sl * (w[shin[k] * 3 + c] - kn));
+        }
+    }
+    kire_fit_opts o;
+    kire_fit_opts_default(&o);
+    o.contacts = 0; /* the right foot swings without leaving the floor's height: planted, it would stand still */
+    kire_motion m;
+    kire_fit_info info;
+    float *w = fit_joints(&lm, &o, &m, &info);
+    double elbow = joint_jitter(w, 120, KIRE_J_LFOREARM), wrist = joint_jitter(w, 120, KIRE_J_LHAND);
+    double knee = joint_jitter(w, 120, KIRE_J_RLEG), ankle = joint_jitter(w, 120, KIRE_J_RFOOT);
+    print_message("jitter mm/frame^3: elbow %.2f, wrist %.2f; knee %.2f, ankle %.2f\n", 1000 * elbow, 1000 * wrist, 1000 * knee, 1000 * ankle);
+    assert_true(elbow < wrist);
+    assert_true(knee < ankle);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+}
+
 /* kire_score's hand turn jitter (degrees/frame^3) of a left hand: the wrist and the tip at frame f at
  * wrist[f * ws] and tip[f * ts]; both hands of the scored track are that hand. */
 static double hand_turn_jitter(const float *wrist, size_t ws, const float *tip, size_t ts, int F)
@@ -1161,6 +1224,7 @@ int main(void)
         cmocka_unit_test(test_fit_turns_back_facing_flips),
         cmocka_unit_test(test_fit_removes_jitter),
         cmocka_unit_test(test_fit_steadies_a_trembling_hand),
+        cmocka_unit_test(test_fit_steadies_elbows_and_knees),
         cmocka_unit_test(test_fit_stands_leaning_landmarks_upright),
         cmocka_unit_test(test_fit_camera_tilt_from_floor),
         cmocka_unit_test(test_fit_lean_across_from_floor),

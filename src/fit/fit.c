@@ -7,6 +7,7 @@
  * landmarks, resampled to a uniform frame rate, floor under the feet.
  */
 #include "fit_internal.h"
+#include "smooth.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -312,8 +313,50 @@ static void per_frame_samples(const kire_landmarks *lm, const int *fr, int n, co
     S->n = n;
 }
 
-/* The whole-clip solve: the cuts, targets for every source frame first..last, then IK per frame;
- * gaps held where too long or at a cut. */
+/* The elbows and knees of a first solve (mid[n][KIRE_FIT_MIDDLE], world, m), smoothed in place over
+ * the clip relative to the hips (hips[n]), apart at each cut (cut[i]: frame i starts a shot). Two-bone
+ * IK puts a middle joint where its limb's reach says, and near full reach a millimetre of reach is
+ * centimetres of bend: BlazePose's limbs come out a few per cent longer or shorter than the
+ * skeleton's from frame to frame, and the first solve's elbows and knees trembled two to four times
+ * as much as their own targets (the mocap kick: a knee 33 mm/frame³, its target 8). The cutoff is
+ * MIDDLE_HZ_SHARE of the fastest points' and rises with the speed of the limb's end (end[n][4]: the
+ * wrists and ankles as solved, hip-relative) to theirs at MIDDLE_FAST times o->smooth_speed: a kick
+ * or a punch (6-9 m/s) is not smoothed harder than its targets were. */
+#define MIDDLE_HZ_SHARE 0.5
+#define MIDDLE_FAST 3.0
+static kire_status smooth_middle(v3 *mid, const v3 *end, const v3 *hips, const uint8_t *cut, int n, const kire_fit_opts *o,
+                                 double fps, kire_error *err)
+{
+    double *buf = malloc((size_t)n * 12 * sizeof *buf), *w = buf, *lambda = buf + n, *work = buf + 2 * (size_t)n;
+    double *y[3] = {buf + 6 * (size_t)n, buf + 7 * (size_t)n, buf + 8 * (size_t)n};
+    double *x[3] = {buf + 9 * (size_t)n, buf + 10 * (size_t)n, buf + 11 * (size_t)n};
+    if (!buf) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory smoothing the elbows and knees (%d frames)", n);
+    double rest = MIDDLE_HZ_SHARE * o->smooth_max_hz;
+    for (int i = 0; i < n; i++) w[i] = 1;
+    for (int j = 0; j < KIRE_FIT_MIDDLE; j++) {
+        v3 *m = &mid[j];
+        const v3 *e = &end[j];
+        for (int i = 0; i < n; i++) {
+            v3 r = sub(m[(size_t)i * KIRE_FIT_MIDDLE], hips[i]);
+            y[0][i] = r.x, y[1][i] = r.y, y[2][i] = r.z;
+            int a = i > 0 ? i - 1 : i, b = i + 1 < n ? i + 1 : i; /* the end's speed, m/s */
+            v3 d = sub(sub(e[(size_t)b * KIRE_FIT_MIDDLE], hips[b]), sub(e[(size_t)a * KIRE_FIT_MIDDLE], hips[a]));
+            double v = b > a ? len(d) * fps / (b - a) : 0;
+            lambda[i] = kire_smooth_lambda(rest + fmin(v / (MIDDLE_FAST * o->smooth_speed), 1) * (o->smooth_max_hz - rest), fps);
+        }
+        for (int i = 1; i < n; i++)
+            if (cut[i]) lambda[i - 1] = lambda[i] = 0;
+        for (int a = 0; a < 3; a++) kire_smooth_solve(y[a], w, lambda, n, x[a], work);
+        for (int i = 0; i < n; i++) m[(size_t)i * KIRE_FIT_MIDDLE] = add(hips[i], V(x[0][i], x[1][i], x[2][i]));
+    }
+    free(buf);
+    return KIRE_OK;
+}
+
+/* The whole-clip solve: the cuts, targets for every source frame first..last, then IK per frame,
+ * twice: the second time the upper arms and thighs aim at the first's elbows and knees smoothed
+ * (smooth_middle); gaps held where too long or
+ * at a cut. */
 static kire_status clip_samples(const kire_landmarks *lm, int first, int last, const kire_skeleton *sk,
                                 const kire_fit_camera *cam, const kire_fit_opts *o, samples *S, kire_fit_info *fi,
                                 kire_error *err)
@@ -329,19 +372,30 @@ static kire_status clip_samples(const kire_landmarks *lm, int first, int last, c
     for (int i = 0, k = 0; i < n && k < KIRE_FIT_CUTS_LISTED; i++)
         if (cut[i]) fi->cut_time[k++] = lm->time[first + i];
     kire_status st = kire_fit_clip_targets(lm, first, last, cut, cam, o, T, fi, err);
-    if (!st) {
+    v3 *mid = st ? NULL : malloc((size_t)n * 2 * KIRE_FIT_MIDDLE * sizeof *mid), *end = mid ? mid + (size_t)n * KIRE_FIT_MIDDLE : NULL;
+    if (!st && !mid) st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory solving the clip (%d frames)", n);
+    for (int pass = 0; pass < 2 && !st; pass++) {
         kire_frame_solver fs;
         memset(&fs, 0, sizeof fs);
         fs.ik = 1;
         fs.floor = 1;
         for (int i = 0; i < n; i++) {
+            fs.middle = pass ? &mid[(size_t)i * KIRE_FIT_MIDDLE] : NULL;
             kire_fit_solve_frame(&T[(size_t)i * KIRE_POSE_N], sk, &fs, &S->W[(size_t)i * KIRE_J_COUNT], P);
             S->root[i] = P[KIRE_J_HIPS];
             S->t[i] = lm->time[first + i];
+            for (int j = 0; !pass && j < KIRE_FIT_MIDDLE; j++) {
+                mid[(size_t)i * KIRE_FIT_MIDDLE + j] = P[kire_fit_middle_joint[j]];
+                end[(size_t)i * KIRE_FIT_MIDDLE + j] = P[kire_fit_middle_joint[j] + 1];
+            }
         }
+        if (!pass) st = smooth_middle(mid, end, S->root, cut, n, o, lm->fps > 0 ? lm->fps : 30, err);
+    }
+    if (!st) {
         S->n = n;
         hold_long_gaps(lm, first, S, o->max_gap, cut, fi);
     }
+    free(mid);
     free(T);
     free(cut);
     return st;

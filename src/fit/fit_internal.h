@@ -56,8 +56,14 @@ typedef struct kire_frame_solver {
     int have_prev;
     int ik;                      /* 1: limbs reach their wrist/ankle targets by two-bone IK */
     int floor;                   /* 1: the targets stand on the floor Y = 0 and the toe tips stay over it */
+    const v3 *middle;            /* NULL, or where the elbows and knees go (KIRE_FIT_MIDDLE order, world, m):
+                                    the upper bone aims at it, the lower bone at the wrist or ankle target */
     v3 prev_ref[KIRE_J_COUNT];
 } kire_frame_solver;
+
+/* The middle joints, in kire_frame_solver.middle's order. */
+#define KIRE_FIT_MIDDLE 4
+extern const int kire_fit_middle_joint[KIRE_FIT_MIDDLE];
 
 /* World rotations W[J] and positions P[J] of Kire's skeleton s for one
  * frame of 33 target points T (world axes, m); the hips are placed at the

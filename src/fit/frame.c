@@ -4,8 +4,9 @@
  * the trunk and head aimed from the hip, shoulder, ear and nose targets;
  * arms and legs by two-bone IK onto the wrist and ankle targets (bone
  * lengths exact, elbow and knee toward their own targets, knees never
- * bending backwards, no snap at full reach); hands from index and pinky,
- * feet from the toes.
+ * bending backwards, no snap at full reach), or aimed through given elbows
+ * and knees (kire_frame_solver.middle: the whole-clip solve's smoothed
+ * ones); hands from index and pinky, feet from the toes.
  */
 #include "fit_internal.h"
 
@@ -25,6 +26,7 @@
 #define REACH_SOFT 0.01
 
 const int kire_fit_parent[KIRE_J_COUNT] = {-1, 0, 1, 2, 3, 2, 5, 6, 7, 2, 9, 10, 11, 0, 13, 14, 15, 0, 17, 18, 19};
+const int kire_fit_middle_joint[KIRE_FIT_MIDDLE] = {KIRE_J_LFOREARM, KIRE_J_RFOREARM, KIRE_J_LLEG, KIRE_J_RLEG};
 
 m3 kire_fit_align(v3 d0, v3 s0, v3 d, v3 s)
 {
@@ -118,6 +120,16 @@ static v3 two_bone(v3 A, v3 E, v3 M, double l1, double l2, v3 normal, double sid
     return add(A, add(mul(u, a), mul(perp, hh)));
 }
 
+/* The limb from root A aimed through middle joint M (bone lengths l1, l2) at end target E: the
+ * middle joint l1 from A toward M, the end l2 from it toward E (missing E by as much as M is off
+ * the circle two-bone IK would put it on). Returns the middle joint; *end gets the end. */
+static v3 aim_through(v3 A, v3 M, v3 E, double l1, double l2, v3 *end)
+{
+    v3 m = add(A, mul(unit(sub(M, A)), l1));
+    *end = add(m, mul(unit(sub(E, m)), l2));
+    return m;
+}
+
 static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *st, m3 *W, v3 *P)
 {
 #define OFF(j) V(s->offset[j][0], s->offset[j][1], s->offset[j][2])
@@ -134,14 +146,18 @@ static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
         v3 n0 = V(0, -sx, 0); /* elbow hinge axis at rest */
         v3 fb = st->have_prev ? st->prev_ref[arm] : mv(&W[sh], n0);
         v3 el = t_el, wr = t_wr;
-        if (st->ik) el = two_bone(P[arm], t_wr, t_el, fabs(OFF(fore).x), fabs(OFF(hand).x), fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &wr);
+        if (st->ik && st->middle) el = aim_through(P[arm], st->middle[side], t_wr, fabs(OFF(fore).x), fabs(OFF(hand).x), &wr);
+        else if (st->ik) el = two_bone(P[arm], t_wr, t_el, fabs(OFF(fore).x), fabs(OFF(hand).x), fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &wr);
         v3 n = bend_normal(sub(el, P[arm]), sub(wr, el), fb);
         st->prev_ref[arm] = n;
         W[arm] = kire_fit_align(V(sx, 0, 0), n0, sub(el, P[arm]), n);
         CHILD(arm, fore);
         W[fore] = kire_fit_align(V(sx, 0, 0), n0, sub(wr, P[fore]), n);
         CHILD(fore, hand);
-        W[hand] = kire_fit_align(V(sx, 0, 0), V(0, 0, 1), sub(mid(t_ix, t_pk), P[hand]), sub(t_ix, t_pk));
+        /* Aimed through a middle joint, the wrist can miss its target by millimetres: the hand keeps
+         * its direction from the wrist target, or it would tremble about its wrist by as much. */
+        v3 from = st->ik && st->middle ? t_wr : P[hand];
+        W[hand] = kire_fit_align(V(sx, 0, 0), V(0, 0, 1), sub(mid(t_ix, t_pk), from), sub(t_ix, t_pk));
         spread_twist(&W[fore], &W[hand], V(sx, 0, 0));
     }
 }
@@ -174,12 +190,19 @@ static void solve_legs(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
         v3 fb = st->have_prev ? st->prev_ref[up] : lateral;
         v3 kn = t_kn, an = t_an;
         if (st->ik) {
-            /* Knees never bend backwards: the hint is kept in front of the hip-ankle line. */
+            /* Knees never bend backwards: the hint is kept in front of the hip-ankle line (reflected),
+             * a middle joint aimed through no further back than on it (moved onto it, continuously). */
             v3 u = unit(sub(t_an, P[up])), fwd = unit(cross(u, lateral));
-            v3 h = sub(t_kn, P[up]);
-            double bk = dot(h, fwd);
-            if (bk < 0) t_kn = sub(t_kn, mul(fwd, 2 * bk));
-            kn = two_bone(P[up], t_an, t_kn, fabs(OFF(leg).y), fabs(OFF(foot).y), fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &an);
+            double l1 = fabs(OFF(leg).y), l2 = fabs(OFF(foot).y);
+            if (st->middle) {
+                v3 m = st->middle[2 + side];
+                double bk = dot(sub(m, P[up]), fwd);
+                kn = aim_through(P[up], bk < 0 ? sub(m, mul(fwd, bk)) : m, t_an, l1, l2, &an);
+            } else {
+                double bk = dot(sub(t_kn, P[up]), fwd);
+                if (bk < 0) t_kn = sub(t_kn, mul(fwd, 2 * bk));
+                kn = two_bone(P[up], t_an, t_kn, l1, l2, fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &an);
+            }
         }
         v3 n = bend_normal(sub(kn, P[up]), sub(an, kn), fb);
         if (st->ik && dot(n, lateral) < 0) n = mul(n, -1);

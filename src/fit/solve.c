@@ -53,6 +53,16 @@
  * 0.45 the feet slide less, tremble less and float less at every step, and
  * PA-MPJPE rises, slowly to 0.55 and faster below it (README, step 5). */
 #define LEG_MAX_SHARE 0.55
+/* The shoulders at the legs' cutoff too: relative to the hips they move as the torso turns and
+ * bends, never as fast as a hand, and BlazePose's tremble there turned the whole chest (the
+ * shoulders 1.8-3.6 times the truth's jitter on the mocap kick and dance at the arms' cutoff,
+ * 0.8-1.3 times at the legs'). Over the 15 ground-truth clips, the shoulders at the arms' cutoff /
+ * the legs' / the legs' with the hips too: jitter 6.32 / 5.39 / 5.35 mm/frame^3, PA-MPJPE 84.53 /
+ * 84.40 / 84.43 mm (README, step 5). */
+static int slow_point(int k)
+{
+    return k >= KIRE_LM_LEFT_KNEE || k == KIRE_LM_LEFT_SHOULDER || k == KIRE_LM_RIGHT_SHOULDER;
+}
 /* The speed that sets the legs' cutoff is read through a first pass at
  * this share of the arms' (at LEG_MAX_SHARE's own, a 7 m/s kick read
  * slower, and was smoothed to 70 % of its peak speed). */
@@ -600,8 +610,9 @@ static void smooth_point(clip *c, int k, int a, const v3 *hip, const v3 *raw, v3
     for (int i = 0; i < n; i++) c->P[i * N33 + k] = a < 0 ? rel[i] : add(mul(rel[i], 1 / scale), anchor_at(c, NULL, i, a));
 }
 
-/* Stage 4 (world axes): root = hip midpoint, smoothed; points relative to it, smoothed (the legs'
- * cutoff at LEG_MAX_SHARE of the others'), the hands' and the face's relative to their anchors. */
+/* Stage 4 (world axes): root = hip midpoint, smoothed; points relative to it, smoothed (the legs' and
+ * the shoulders' cutoff at LEG_MAX_SHARE of the others'), the hands' and the face's relative to their
+ * anchors. */
 static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
 {
     int n = c->n;
@@ -621,7 +632,7 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
     for (int i = 0; i < n; i++) /* the anchors as they came: wrists, shoulders */
         for (int a = 0; a < 4; a++) anchor[i * 4 + a] = c->P[i * N33 + anchor_point[a]];
     for (int k = 0; k < N33; k++) /* the body's points first, then the hands' and the face's from them */
-        if (end_anchor(k) < 0) smooth_point(c, k, -1, hip, anchor, rel, w, o, k >= KIRE_LM_LEFT_KNEE ? &lo : o, buf);
+        if (end_anchor(k) < 0) smooth_point(c, k, -1, hip, anchor, rel, w, o, slow_point(k) ? &lo : o, buf);
     for (int k = 0; k < N33; k++)
         if (end_anchor(k) >= 0) smooth_point(c, k, end_anchor(k), hip, anchor, rel, w, o, o, buf);
     for (int i = 0; i < n; i++)

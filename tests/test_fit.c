@@ -843,6 +843,43 @@ static void test_fit_steadies_elbows_and_knees(void **state)
     kire_landmarks_free(&lm);
 }
 
+/* BlazePose's depth is its weakest dimension: here the waving left arm's forearm (elbow to wrist
+ * and the hand's points) points 0.3 times as far toward the camera as it does, at its own length,
+ * in the world landmarks; the picture is right. Pulled across its ray alone the wrist kept that
+ * depth; moved toward where its bone has its length on its ray, it comes back toward the clean
+ * fit's. */
+static void test_fit_puts_the_forearm_at_its_depth(void **state)
+{
+    (void)state;
+    kire_landmarks lm, flat;
+    make_standing_pair(&lm, &flat, 90);
+    for (int f = 0; f < 90; f++) {
+        float *w = &flat.world[(size_t)f * KIRE_POSE_N * 3];
+        const float *e = &w[KIRE_LM_LEFT_ELBOW * 3];
+        static const int fore[4] = {KIRE_LM_LEFT_WRIST, KIRE_LM_LEFT_PINKY, KIRE_LM_LEFT_INDEX, KIRE_LM_LEFT_THUMB};
+        for (int k = 0; k < 4; k++) {
+            float *p = &w[fore[k] * 3];
+            double d[3] = {p[0] - e[0], p[1] - e[1], p[2] - e[2]}, l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            d[2] *= 0.3; /* BlazePose's z: away from the camera */
+            double s = l / sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            for (int c = 0; c < 3; c++) p[c] = (float)(e[c] + s * d[c]);
+        }
+    }
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&flat, NULL, &m1, &i1);
+    double wrist = 0, elbow = 0;
+    for (int f = 0; f < 90; f++) {
+        wrist += joint_dist(w0, w1, (size_t)f * KIRE_J_COUNT + KIRE_J_LHAND) / 90;
+        elbow += joint_dist(w0, w1, (size_t)f * KIRE_J_COUNT + KIRE_J_LFOREARM) / 90;
+    }
+    print_message("forearm flattened in depth: the wrist %.1f mm from the clean fit's on average, the elbow %.1f\n", 1000 * wrist, 1000 * elbow);
+    assert_true(wrist < 0.085); /* 106 mm across the ray alone; 73 now, half way along it by the default weight */
+    free(w0), free(w1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&lm), kire_landmarks_free(&flat);
+}
+
 /* kire_score's hand turn jitter (degrees/frame^3) of a left hand: the wrist and the tip at frame f at
  * wrist[f * ws] and tip[f * ts]; both hands of the scored track are that hand. */
 static double hand_turn_jitter(const float *wrist, size_t ws, const float *tip, size_t ts, int F)
@@ -1225,6 +1262,7 @@ int main(void)
         cmocka_unit_test(test_fit_removes_jitter),
         cmocka_unit_test(test_fit_steadies_a_trembling_hand),
         cmocka_unit_test(test_fit_steadies_elbows_and_knees),
+        cmocka_unit_test(test_fit_puts_the_forearm_at_its_depth),
         cmocka_unit_test(test_fit_stands_leaning_landmarks_upright),
         cmocka_unit_test(test_fit_camera_tilt_from_floor),
         cmocka_unit_test(test_fit_lean_across_from_floor),

@@ -518,6 +518,48 @@ static void pull_to_rays(clip *c, double focal, double cx, double cy, double wei
     }
 }
 
+/* The arms' bones, parent to child (upper arms, then forearms), and how many points past the child
+ * move with it (an elbow takes its wrist and the hand's points, a wrist its hand's points: every
+ * other landmark from child + 2 on). */
+static const int arm_bone[4][3] = {{KIRE_LM_LEFT_SHOULDER, KIRE_LM_LEFT_ELBOW, 4}, {KIRE_LM_RIGHT_SHOULDER, KIRE_LM_RIGHT_ELBOW, 4},
+                                   {KIRE_LM_LEFT_ELBOW, KIRE_LM_LEFT_WRIST, 3}, {KIRE_LM_RIGHT_ELBOW, KIRE_LM_RIGHT_WRIST, 3}};
+
+/* Stage 3c: each elbow and wrist toward the point of its image ray where its bone (from the
+ * shoulder, from the elbow) has its median length over the clip: a bone's length and its picture
+ * fix its depth up to front or back, and of the two the one nearer to BlazePose's is taken (where
+ * the ray passes further from the parent than the bone reaches, its closest point). The picture is
+ * sharper than BlazePose's depth; the pull to the rays alone moves a point across its ray, never
+ * along it. Visible points only (visibility 0.5 or more), by weight x visibility, the hand's points
+ * with them (camera axes). */
+static void arms_onto_rays(clip *c, double weight, double *buf)
+{
+    if (weight <= 0) return;
+    for (int b = 0; b < 4; b++) {
+        int p = arm_bone[b][0], q = arm_bone[b][1], m = 0;
+        for (int i = 0; i < c->n; i++)
+            if (c->present[i]) buf[m++] = len(sub(c->P[i * N33 + q], c->P[i * N33 + p]));
+        if (!m) continue;
+        qsort(buf, (size_t)m, sizeof *buf, cmpd);
+        double L = buf[m / 2];
+        for (int i = 0; i < c->n; i++) {
+            double vis = c->vis[i * N33 + q];
+            if (!c->present[i] || vis < 0.5) continue;
+            v3 P = c->P[i * N33 + p], Q = c->P[i * N33 + q];
+            v3 d = V((c->px[i * N33 + q][0] - c->cx) / c->focal, (c->px[i * N33 + q][1] - c->cy) / c->focal, 1);
+            double dd = dot(d, d), dp = dot(d, P), D = dp * dp - dd * (dot(P, P) - L * L), t = dp / dd;
+            if (D >= 0) { /* |t d - P| = L: the nearer of the two to Q */
+                double t1 = (dp - sqrt(D)) / dd, t2 = (dp + sqrt(D)) / dd;
+                t = len(sub(mul(d, t1), Q)) < len(sub(mul(d, t2), Q)) ? t1 : t2;
+            }
+            v3 delta = mul(sub(mul(d, t), Q), weight * vis);
+            for (int k = 0; k <= arm_bone[b][2]; k++) {
+                int j = k ? q + 2 * k : q;
+                c->P[i * N33 + j] = add(c->P[i * N33 + j], delta);
+            }
+        }
+    }
+}
+
 /* Per-sample lambda from a speed (m/s): cutoff from smooth_min_hz at rest to
  * smooth_max_hz at smooth_speed, then on to fast_hz at twice smooth_speed. */
 static void adaptive_lambda(const double *speed, int n, const kire_fit_opts *o, double fast_hz, double fps, double *lambda)
@@ -1139,9 +1181,10 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     fi->swaps_repaired += repair_swaps(&c, buf);
     v3 up = o->upright ? upright_axis(&c) : V(0, -1, 0);
     solve_roots(&c, root, w);
-    /* Stage 3: the roots placed, then the pull to the rays. */
+    /* Stage 3: the roots placed, then the pull to the rays, the arms along them. */
     place_roots(&c, root, w, o, buf);
     pull_to_rays(&c, cam->focal, cam->cx, cam->cy, o->reproj_weight);
+    arms_onto_rays(&c, o->reproj_weight, buf);
     m3 R;
     fi->lean_deg = turn_upright(&c, up, &R);
     smooth_clip(&c, o, buf);

@@ -733,24 +733,30 @@ static void test_fit_keeps_a_kick(void **state)
     kire_landmarks_free(&lm);
 }
 
+/* Mean |third difference| of joint j relative to the hips over n frames (m/frame^3). */
+static double joint_jitter(const float *w, int n, int j)
+{
+    double s = 0;
+    for (int f = 0; f + 3 < n; f++) {
+        double v = 0;
+        for (int d = 0; d < 3; d++) {
+            double p[4];
+            for (int e = 0; e < 4; e++)
+                p[e] = w[((size_t)(f + e) * KIRE_J_COUNT + j) * 3 + d] - w[((size_t)(f + e) * KIRE_J_COUNT) * 3 + d];
+            double jk = -p[0] + 3 * p[1] - 3 * p[2] + p[3];
+            v += jk * jk;
+        }
+        s += sqrt(v);
+    }
+    return s / (n - 3);
+}
+
 /* Mean |third difference| of all joints relative to the hips (m/frame^3). */
 static double jitter(const float *w, int n)
 {
     double s = 0;
-    long c = 0;
-    for (int f = 0; f + 3 < n; f++)
-        for (int j = 1; j < KIRE_J_COUNT; j++) {
-            double v = 0;
-            for (int d = 0; d < 3; d++) {
-                double p[4];
-                for (int e = 0; e < 4; e++)
-                    p[e] = w[((size_t)(f + e) * KIRE_J_COUNT + j) * 3 + d] - w[((size_t)(f + e) * KIRE_J_COUNT) * 3 + d];
-                double jk = -p[0] + 3 * p[1] - 3 * p[2] + p[3];
-                v += jk * jk;
-            }
-            s += sqrt(v), c++;
-        }
-    return s / c;
+    for (int j = 1; j < KIRE_J_COUNT; j++) s += joint_jitter(w, n, j);
+    return s / (KIRE_J_COUNT - 1);
 }
 
 static void test_fit_removes_jitter(void **state)
@@ -782,23 +788,6 @@ static void test_fit_removes_jitter(void **state)
     kire_landmarks_free(&lm), kire_landmarks_free(&noisy);
 }
 
-/* Mean |third difference| of joint j relative to the hips over n frames (m/frame^3). */
-static double joint_jitter(const float *w, int n, int j)
-{
-    double s = 0;
-    for (int f = 0; f + 3 < n; f++) {
-        double v = 0;
-        for (int d = 0; d < 3; d++) {
-            double p[4];
-            for (int e = 0; e < 4; e++)
-                p[e] = w[((size_t)(f + e) * KIRE_J_COUNT + j) * 3 + d] - w[((size_t)(f + e) * KIRE_J_COUNT) * 3 + d];
-            double jk = -p[0] + 3 * p[1] - 3 * p[2] + p[3];
-            v += jk * jk;
-        }
-        s += sqrt(v);
-    }
-    return s / (n - 3);
-}
 
 /* BlazePose's limbs come out a few per cent longer or shorter from frame to frame: here the waving
  * left arm, held nearly straight (its wrist up to 1.9 m/s), has its forearm, and the right leg,
@@ -807,7 +796,7 @@ static double joint_jitter(const float *w, int n, int j)
  * reach a millimetre of reach is centimetres of bend: fitted that way, the elbow trembled more than
  * the wrist and the knee than the ankle (mm/frame^3: 3.73 against 3.47, 1.86 against 1.29). The
  * whole-clip solve smooths the first solve's elbows and knees and aims the limbs through them:
- * neither may tremble more than its limb's end (now 1.42 against 3.35, 0.84 against 0.97). */
+ * neither may tremble more than its limb's end (now 1.34 against 4.05, 0.84 against 0.97). */
 static void test_fit_steadies_elbows_and_knees(void **state)
 {
     (void)state;

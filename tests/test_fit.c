@@ -417,21 +417,26 @@ static void test_fit_turns_back_facing_flips(void **state)
     free(w0), free(w1);
     kire_motion_free(&m0), kire_motion_free(&m1);
     kire_landmarks_free(&lm), kire_landmarks_free(&bad);
-    /* The spin: nothing relabelled, and the fitted hips turn with the landmarks'. */
+    /* The spin: nothing relabelled, the fitted hips turn with the landmarks', and the shoulders with them
+     * (smoothed harder in the world's axes than the hips, they lagged 87 degrees behind). */
     make_in_place(&lm, 60, &g_spin, 1.0);
     kire_motion m;
     kire_fit_info fi;
     float *w = fit_joints(&lm, NULL, &m, &fi);
-    double off = 0;
+    double off = 0, twist = 0;
     for (int f = 0; f < 60; f++) {
         const float *l = &lm.world[((size_t)f * KIRE_POSE_N + KIRE_LM_LEFT_HIP) * 3], *r = &lm.world[((size_t)f * KIRE_POSE_N + KIRE_LM_RIGHT_HIP) * 3];
         const float *a = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LUPLEG) * 3], *b = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_RUPLEG) * 3];
+        const float *sl = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LARM) * 3], *sr = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_RARM) * 3];
         double t = atan2(-(l[2] - r[2]), l[0] - r[0]), q = atan2(a[2] - b[2], a[0] - b[0]); /* yaw, Kire axes */
         off = fmax(off, fabs(remainder(q - t, 2 * M_PI)));
+        twist = fmax(twist, fabs(remainder(atan2(sl[2] - sr[2], sl[0] - sr[0]) - q, 2 * M_PI)));
     }
-    print_message("spin: %d frames relabelled, hips at most %.1f degrees off the landmarks' turn\n", fi.swaps_repaired, off * 180 / M_PI);
+    print_message("spin: %d frames relabelled, hips at most %.1f degrees off the landmarks' turn, the shoulders %.1f off "
+                  "the hips'\n", fi.swaps_repaired, off * 180 / M_PI, twist * 180 / M_PI);
     assert_int_equal(fi.swaps_repaired, 0);
     assert_true(off < 30 * M_PI / 180);
+    assert_true(twist < 10 * M_PI / 180); /* the figure spins as one body */
     free(w);
     kire_motion_free(&m);
     kire_landmarks_free(&lm);

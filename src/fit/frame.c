@@ -130,6 +130,16 @@ static v3 aim_through(v3 A, v3 M, v3 E, double l1, double l2, v3 *end)
     return m;
 }
 
+/* The middle joint aimed through M, at most MIDDLE_OFF_M from where two-bone IK puts it (exact). */
+#define MIDDLE_OFF_M 0.05
+static v3 aim_near(v3 A, v3 M, v3 exact, v3 E, double l1, double l2, v3 *end)
+{
+    v3 m = add(A, mul(unit(sub(M, A)), l1)), d = sub(m, exact);
+    double off = len(d);
+    if (off > MIDDLE_OFF_M) m = add(exact, mul(d, MIDDLE_OFF_M / off));
+    return aim_through(A, m, E, l1, l2, end);
+}
+
 static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *st, m3 *W, v3 *P)
 {
 #define OFF(j) V(s->offset[j][0], s->offset[j][1], s->offset[j][2])
@@ -146,8 +156,8 @@ static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
         v3 n0 = V(0, -sx, 0); /* elbow hinge axis at rest */
         v3 fb = st->have_prev ? st->prev_ref[arm] : mv(&W[sh], n0);
         v3 el = t_el, wr = t_wr;
-        if (st->ik && st->middle) el = aim_through(P[arm], st->middle[side], t_wr, fabs(OFF(fore).x), fabs(OFF(hand).x), &wr);
-        else if (st->ik) el = two_bone(P[arm], t_wr, t_el, fabs(OFF(fore).x), fabs(OFF(hand).x), fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &wr);
+        if (st->ik) el = two_bone(P[arm], t_wr, st->middle ? st->middle[side] : t_el, fabs(OFF(fore).x), fabs(OFF(hand).x), fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &wr);
+        if (st->ik && st->middle) el = aim_near(P[arm], st->middle[side], el, t_wr, fabs(OFF(fore).x), fabs(OFF(hand).x), &wr);
         v3 n = bend_normal(sub(el, P[arm]), sub(wr, el), fb);
         st->prev_ref[arm] = n;
         W[arm] = kire_fit_align(V(sx, 0, 0), n0, sub(el, P[arm]), n);
@@ -194,15 +204,10 @@ static void solve_legs(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
              * a middle joint aimed through no further back than on it (moved onto it, continuously). */
             v3 u = unit(sub(t_an, P[up])), fwd = unit(cross(u, lateral));
             double l1 = fabs(OFF(leg).y), l2 = fabs(OFF(foot).y);
-            if (st->middle) {
-                v3 m = st->middle[2 + side];
-                double bk = dot(sub(m, P[up]), fwd);
-                kn = aim_through(P[up], bk < 0 ? sub(m, mul(fwd, bk)) : m, t_an, l1, l2, &an);
-            } else {
-                double bk = dot(sub(t_kn, P[up]), fwd);
-                if (bk < 0) t_kn = sub(t_kn, mul(fwd, 2 * bk));
-                kn = two_bone(P[up], t_an, t_kn, l1, l2, fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &an);
-            }
+            v3 m = st->middle ? st->middle[2 + side] : t_kn;
+            double bk = dot(sub(m, P[up]), fwd);
+            kn = two_bone(P[up], t_an, bk < 0 ? sub(m, mul(fwd, 2 * bk)) : m, l1, l2, fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &an);
+            if (st->middle) kn = aim_near(P[up], bk < 0 ? sub(m, mul(fwd, bk)) : m, kn, t_an, l1, l2, &an);
         }
         v3 n = bend_normal(sub(kn, P[up]), sub(an, kn), fb);
         if (st->ik && dot(n, lateral) < 0) n = mul(n, -1);

@@ -53,15 +53,18 @@
  * 0.45 the feet slide less, tremble less and float less at every step, and
  * PA-MPJPE rises, slowly to 0.55 and faster below it (README, step 5). */
 #define LEG_MAX_SHARE 0.55
-/* The shoulders at the legs' cutoff too: relative to the hips they move as the torso turns and
- * bends, never as fast as a hand, and BlazePose's tremble there turned the whole chest (the
- * shoulders 1.8-3.6 times the truth's jitter on the mocap kick and dance at the arms' cutoff,
- * 0.8-1.3 times at the legs'). Over the 15 ground-truth clips, the shoulders at the arms' cutoff /
- * the legs' / the legs' with the hips too: jitter 6.32 / 5.39 / 5.35 mm/frame^3, PA-MPJPE 84.53 /
- * 84.40 / 84.43 mm (README, step 5). */
-static int slow_point(int k)
+/* The shoulders at the legs' cutoff too, relative to the hips and turned with them: relative to
+ * the hips they move as the torso bends and twists, never as fast as a hand, and BlazePose's tremble
+ * there turned the whole chest (the shoulders 1.8-3.6 times the truth's jitter on the mocap kick and
+ * dance at the arms' cutoff, 0.8-1.3 times at the legs'). Turned with the hips' line first (its
+ * heading as it came, back by its heading smoothed), a spin stays one body: smoothed in the world's
+ * axes, where BlazePose's hips turn half round in a frame on the kick (heavy model), the shoulders
+ * lagged a frame and the torso twisted 175 degrees for one or two frames. Over the 15 ground-truth
+ * clips, the shoulders at the arms' cutoff / at the legs' / at the legs' turned with the hips:
+ * jitter 6.31 / 5.35 / 5.58 mm/frame^3, PA-MPJPE 83.47 / 83.43 / 83.44 mm (README, step 5). */
+static int is_shoulder(int k)
 {
-    return k >= KIRE_LM_LEFT_KNEE || k == KIRE_LM_LEFT_SHOULDER || k == KIRE_LM_RIGHT_SHOULDER;
+    return k == KIRE_LM_LEFT_SHOULDER || k == KIRE_LM_RIGHT_SHOULDER;
 }
 /* The speed that sets the legs' cutoff is read through a first pass at
  * this share of the arms' (at LEG_MAX_SHARE's own, a 7 m/s kick read
@@ -631,13 +634,20 @@ static v3 anchor_at(const clip *c, const v3 *raw, int i, int a)
 
 /* Point k smoothed: relative to the hips (a < 0; c->P[k] left hip-relative), or as an offset from
  * anchor a scaled to END_LEVER_M, added back to the smoothed anchor (already in c->P, hip-relative). */
+/* v turned about the vertical (Y) by the heading whose cosine and sine are cs[0], cs[1] (sign -1: back). */
+static v3 yaw_turn(v3 v, const double cs[2], double sign)
+{
+    return V(v.x * cs[0] - sign * v.z * cs[1], v.y, sign * v.x * cs[1] + v.z * cs[0]);
+}
+
 static void smooth_point(clip *c, int k, int a, const v3 *hip, const v3 *raw, v3 *rel, double *w, const kire_fit_opts *o,
-                         const kire_fit_opts *po, double *buf)
+                         const kire_fit_opts *po, const double (*yaw_in)[2], const double (*yaw_out)[2], double *buf)
 {
     int n = c->n, leg = k >= KIRE_LM_LEFT_KNEE, m = 0;
     double scale = 1;
     for (int i = 0; i < n; i++) {
         rel[i] = sub(c->P[i * N33 + k], a < 0 ? hip[i] : anchor_at(c, raw, i, a));
+        if (yaw_in) rel[i] = yaw_turn(rel[i], yaw_in[i], -1);
         w[i] = c->present[i] ? 0.2 + 0.8 * c->vis[i * N33 + k] : 0;
     }
     if (a >= 0) { /* the offset's median length to the lever */
@@ -649,7 +659,18 @@ static void smooth_point(clip *c, int k, int a, const v3 *hip, const v3 *raw, v3
         for (int i = 0; i < n; i++) rel[i] = mul(rel[i], scale);
     }
     smooth_track(c, rel, 1, w, po, o->smooth_max_hz, 0.5 * (leg ? LEG_SPEED_SHARE : 1) * o->smooth_max_hz, buf);
+    for (int i = 0; yaw_out && i < n; i++) rel[i] = yaw_turn(rel[i], yaw_out[i], 1);
     for (int i = 0; i < n; i++) c->P[i * N33 + k] = a < 0 ? rel[i] : add(mul(rel[i], 1 / scale), anchor_at(c, NULL, i, a));
+}
+
+/* The heading of each frame's hips' line (left minus right hip, in the floor's plane): cosine, sine. */
+static void hips_heading(const clip *c, double (*cs)[2])
+{
+    for (int i = 0; i < c->n; i++) {
+        v3 h = sub(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]);
+        double l = hypot(h.x, h.z);
+        cs[i][0] = l > 1e-9 ? h.x / l : 1, cs[i][1] = l > 1e-9 ? h.z / l : 0;
+    }
 }
 
 /* Stage 4 (world axes): root = hip midpoint, smoothed; points relative to it, smoothed (the legs' and
@@ -660,8 +681,9 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
     int n = c->n;
     v3 *root = malloc((size_t)n * sizeof *root), *rel = malloc((size_t)n * sizeof *rel), *hip = malloc((size_t)n * sizeof *hip);
     v3 *anchor = malloc((size_t)n * 4 * sizeof *anchor);
+    double(*heading)[2] = malloc((size_t)n * 2 * sizeof *heading);
     double *w = buf + 14 * (size_t)n;
-    if (!root || !rel || !hip || !anchor) goto done;
+    if (!root || !rel || !hip || !anchor || !heading) goto done;
     for (int i = 0; i < n; i++) hip[i] = root[i] = mid(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]);
     for (int i = 0; i < n; i++) w[i] = c->present[i] ? 1 : 0;
     kire_fit_opts ro = *o; /* the body's centre moves smoothly: at most 3 Hz, however fast */
@@ -673,10 +695,15 @@ static void smooth_clip(clip *c, const kire_fit_opts *o, double *buf)
     lo.smooth_min_hz = fmin(o->smooth_min_hz, lo.smooth_max_hz);
     for (int i = 0; i < n; i++) /* the anchors as they came: wrists, shoulders */
         for (int a = 0; a < 4; a++) anchor[i * 4 + a] = c->P[i * N33 + anchor_point[a]];
-    for (int k = 0; k < N33; k++) /* the body's points first, then the hands' and the face's from them */
-        if (end_anchor(k) < 0) smooth_point(c, k, -1, hip, anchor, rel, w, o, slow_point(k) ? &lo : o, buf);
+    hips_heading(c, heading);
+    for (int k = 0; k < N33; k++) /* the body's points but the shoulders, then they, then the hands' and the face's */
+        if (end_anchor(k) < 0 && !is_shoulder(k))
+            smooth_point(c, k, -1, hip, anchor, rel, w, o, k >= KIRE_LM_LEFT_KNEE ? &lo : o, NULL, NULL, buf);
+    hips_heading(c, heading + n);
+    smooth_point(c, KIRE_LM_LEFT_SHOULDER, -1, hip, anchor, rel, w, o, &lo, heading, heading + n, buf);
+    smooth_point(c, KIRE_LM_RIGHT_SHOULDER, -1, hip, anchor, rel, w, o, &lo, heading, heading + n, buf);
     for (int k = 0; k < N33; k++)
-        if (end_anchor(k) >= 0) smooth_point(c, k, end_anchor(k), hip, anchor, rel, w, o, o, buf);
+        if (end_anchor(k) >= 0) smooth_point(c, k, end_anchor(k), hip, anchor, rel, w, o, o, NULL, NULL, buf);
     for (int i = 0; i < n; i++)
         for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(c->P[i * N33 + k], root[i]);
 done:
@@ -684,6 +711,7 @@ done:
     free(rel);
     free(hip);
     free(anchor);
+    free(heading);
 }
 
 /* A low percentile of each frame's lowest of two points (Y). */

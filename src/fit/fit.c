@@ -355,8 +355,7 @@ static kire_status smooth_middle(v3 *mid, const v3 *end, const v3 *hips, const u
 
 /* The whole-clip solve: the cuts, targets for every source frame first..last, then IK per frame,
  * twice: the second time the upper arms and thighs aim at the first's elbows and knees smoothed
- * (smooth_middle); gaps held where too long or
- * at a cut. */
+ * (smooth_middle); gaps held where too long or at a cut. */
 static kire_status clip_samples(const kire_landmarks *lm, int first, int last, const kire_skeleton *sk,
                                 const kire_fit_camera *cam, const kire_fit_opts *o, samples *S, kire_fit_info *fi,
                                 kire_error *err)

@@ -632,14 +632,15 @@ static v3 anchor_at(const clip *c, const v3 *raw, int i, int a)
     return a < 2 ? c->P[i * N33 + anchor_point[a]] : mid(c->P[i * N33 + KIRE_LM_LEFT_SHOULDER], c->P[i * N33 + KIRE_LM_RIGHT_SHOULDER]);
 }
 
-/* Point k smoothed: relative to the hips (a < 0; c->P[k] left hip-relative), or as an offset from
- * anchor a scaled to END_LEVER_M, added back to the smoothed anchor (already in c->P, hip-relative). */
 /* v turned about the vertical (Y) by the heading whose cosine and sine are cs[0], cs[1] (sign -1: back). */
 static v3 yaw_turn(v3 v, const double cs[2], double sign)
 {
     return V(v.x * cs[0] - sign * v.z * cs[1], v.y, sign * v.x * cs[1] + v.z * cs[0]);
 }
 
+/* Point k smoothed: relative to the hips (a < 0; c->P[k] left hip-relative), or as an offset from
+ * anchor a scaled to END_LEVER_M, added back to the smoothed anchor (already in c->P, hip-relative);
+ * with yaw_in, turned back by that heading first and by yaw_out's after (hips_heading's [n][2]). */
 static void smooth_point(clip *c, int k, int a, const v3 *hip, const v3 *raw, v3 *rel, double *w, const kire_fit_opts *o,
                          const kire_fit_opts *po, const double (*yaw_in)[2], const double (*yaw_out)[2], double *buf)
 {

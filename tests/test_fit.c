@@ -28,6 +28,7 @@ static double g_stance = 0;   /* m: each foot this much farther out to its side 
 static double g_switch = -1;  /* s: when the feet change sides (crossing in 0.2 s, as in a switch step); < 0 none */
 static double g_split = 0;    /* m: the left leg this much forward (+Z), the right as much back */
 static double g_yaw = 0;      /* radians: the person turned about the vertical throughout (pi/2: side-on) */
+static double g_turn = 0;     /* rad/s: the person turning about the vertical, on from g_yaw */
 static double g_elbow = 0.7;  /* radians: the waving left arm's elbow bend */
 static double g_knee_hz = 0.5; /* Hz: the right knee's bend and straightening */
 
@@ -99,10 +100,11 @@ static void make_landmarks(kire_landmarks *lm, int n)
         SETP(10, -0.03, 0.62, 0.08);
 #undef SETP
         for (int k = 25; k <= 32; k++) P[k][2] += (k % 2 ? 1 : -1) * g_split * (k <= 26 ? 0.5 : 1);
-        if (g_yaw != 0)
+        double yaw = g_yaw + g_turn * t;
+        if (yaw != 0)
             for (int k = 0; k < KIRE_POSE_N; k++) {
                 double x = P[k][0], z = P[k][2];
-                P[k][0] = x * cos(g_yaw) + z * sin(g_yaw), P[k][2] = -x * sin(g_yaw) + z * cos(g_yaw);
+                P[k][0] = x * cos(yaw) + z * sin(yaw), P[k][2] = -x * sin(yaw) + z * cos(yaw);
             }
         if (g_spin >= 0 && t > g_spin) { /* a full turn about the vertical, smoothly started and stopped */
             double u = fmin((t - g_spin) / 0.5, 1), a = 2 * M_PI * (u - sin(2 * M_PI * u) / (2 * M_PI)), ca = cos(a), sa = sin(a);
@@ -440,6 +442,46 @@ static void test_fit_turns_back_facing_flips(void **state)
     free(w);
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
+}
+
+/* BlazePose turning a back the other way: someone turns slowly from the
+ * side view through their back (80 to 280 degrees in 5 s, 40 degrees a
+ * second), and from 95 degrees to 170 BlazePose has them turn the other
+ * way, to face the camera: every label swapped and the depth mirrored (as
+ * on the mocap dance at 35 degrees), until it jumps back 160 degrees in a
+ * frame. That run starts in the side view, where the mirrored body turns
+ * smoothly from the given one; the jump ends it. Labels swapped alone
+ * would leave the body the camera's way round in depth: nose and toes
+ * behind. */
+static void test_fit_turns_back_mirrored_facing(void **state)
+{
+    (void)state;
+    kire_landmarks lm, bad;
+    g_yaw = 80 * M_PI / 180;
+    make_in_place(&lm, 150, &g_turn, 40 * M_PI / 180);
+    make_in_place(&bad, 150, &g_turn, 40 * M_PI / 180);
+    g_yaw = 0;
+    int planted = 0;
+    for (int f = 0; f < 150; f++) {
+        double yaw = 80 + 40 * f / 30.0;
+        if (yaw <= 95 || yaw >= 170) continue;
+        swap_frame(&bad, f, 0, 16);
+        for (int k = 0; k < KIRE_POSE_N; k++) bad.world[((size_t)f * KIRE_POSE_N + k) * 3 + 2] *= -1;
+        planted++;
+    }
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&bad, NULL, &m1, &i1);
+    double worst = 0;
+    for (size_t i = 0; i < (size_t)150 * KIRE_J_COUNT; i++) worst = fmax(worst, joint_dist(w0, w1, i));
+    print_message("facing mirrored on %d frames: %d relabelled (%d in the clean clip), largest joint difference %.4f m\n",
+                  planted, i1.swaps_repaired, i0.swaps_repaired, worst);
+    assert_int_equal(i0.swaps_repaired, 0);
+    assert_true(i1.swaps_repaired >= planted - 3 && i1.swaps_repaired <= planted + 3);
+    assert_true(worst < 0.03);
+    free(w0), free(w1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&lm), kire_landmarks_free(&bad);
 }
 
 /* Copies the left leg's points (world and image) onto the right's in frame f: both labels on one foot. */
@@ -1253,6 +1295,7 @@ int main(void)
         cmocka_unit_test(test_fit_relabels_lost_legs),
         cmocka_unit_test(test_fit_puts_back_legs_exchanged_front_to_back),
         cmocka_unit_test(test_fit_turns_back_facing_flips),
+        cmocka_unit_test(test_fit_turns_back_mirrored_facing),
         cmocka_unit_test(test_fit_removes_jitter),
         cmocka_unit_test(test_fit_steadies_a_trembling_hand),
         cmocka_unit_test(test_fit_steadies_elbows_and_knees),

@@ -96,13 +96,18 @@ static int is_shoulder(int k)
  * this, s): the foot leaves one footprint and reaches the next over its whole swing, not in three
  * frames (contact_correction). */
 #define LOCK_EASE_MAX_S 0.5
-/* A turn of the shoulders or hips between two frames beyond this (radians)
- * is no one's (a spin kick turns 55 degrees a frame at 30 fps): BlazePose
- * took front for back (relabel_facing). What a frame relabelled costs, and
- * a change between relabelled and not, against that turn's excess squared. */
-#define FACING_TURN (2 * M_PI / 3)
-#define FACING_RELABEL_COST 0.05
-#define FACING_CHANGE_COST 0.02
+/* BlazePose can take a person's front for their back: every label swaps and, where it took the
+ * picture's depth the wrong way round too, the body is mirrored front to back (relabel_facing).
+ * What a relabelled frame costs and a change between labellings (m^2, against the summed squared
+ * moves of 13 points between frames: about one frame of BlazePose's tremble; at 0.01 the
+ * openpose clip's last 33 frames were relabelled, at 0.03 the mocap dance at 35 degrees no
+ * longer was). A run of relabelled frames is kept only where BlazePose's own shoulders or hips
+ * turn past FACING_TURN (radians) between two frames at one of its ends: a run that starts and
+ * ends in the side view, where a mirrored body turns smoothly into the given one, has nothing to
+ * tell it from the labels as given (the sports2d clip's walk from the side: 13 frames, and 3). */
+#define FACING_RELABEL_COST 0.02
+#define FACING_CHANGE_COST 0.01
+#define FACING_TURN (M_PI / 2)
 /* The planted frames' weight when a foot's lock correction is smoothed (settle_correction). */
 #define SETTLE_HOLD 100.0
 /* The legs' labels are told only where they lie apart in the picture (the mean distance of
@@ -205,55 +210,128 @@ static double group_cost(const clip *c, int i, const v3 *ref, int group, int swa
     return s;
 }
 
-/* How far past FACING_TURN the shoulders (then the hips) turn from frame
- * b to frame a (hip-relative world points), each labelled as given or
- * swapped (sa, sb): the excess squared (radians^2), weighted by visibility. */
-static double facing_jump(const clip *c, int a, int sa, int b, int sb)
+enum { FACING_GIVEN, FACING_SWAPPED, FACING_MIRRORED, FACING_STATES };
+
+/* Hip-relative world point k of frame i under a labelling: as given, its
+ * left and right labels swapped, or swapped and mirrored along the depth. */
+static v3 facing_point(const clip *c, int i, int labelling, int k)
 {
-    static const int line[2][2] = {{KIRE_LM_LEFT_SHOULDER, KIRE_LM_RIGHT_SHOULDER}, {KIRE_LM_LEFT_HIP, KIRE_LM_RIGHT_HIP}};
+    if (labelling != FACING_GIVEN)
+        for (int p = 0; p < 16; p++)
+            if (swap_pairs[p][0] == k || swap_pairs[p][1] == k) {
+                k = swap_pairs[p][swap_pairs[p][0] == k];
+                break;
+            }
+    v3 q = rel_point(c, i, k);
+    if (labelling == FACING_MIRRORED) q.z = -q.z;
+    return q;
+}
+
+/* The moves (squared, m^2, weighted by visibility) of the nose, shoulders,
+ * elbows, wrists, hips, knees and ankles from frame b labelled lb to frame
+ * a labelled la. */
+static double facing_move(const clip *c, int a, int la, int b, int lb)
+{
+    static const int points[13] = {0, 11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28};
     double e = 0;
-    for (int p = 0; p < 2; p++) {
-        int l = line[p][0], r = line[p][1];
-        v3 u = unit(sub(c->P[a * N33 + l], c->P[a * N33 + r])), v = unit(sub(c->P[b * N33 + l], c->P[b * N33 + r]));
-        double w = fmin(fmin(c->vis[a * N33 + l], c->vis[a * N33 + r]), fmin(c->vis[b * N33 + l], c->vis[b * N33 + r]));
-        double x = acos(fmax(-1, fmin(1, (sa == sb ? 1 : -1) * dot(u, v)))) - FACING_TURN;
-        if (x > 0) e += w * x * x;
+    for (int t = 0; t < 13; t++) {
+        v3 d = sub(facing_point(c, a, la, points[t]), facing_point(c, b, lb, points[t]));
+        e += fmin(c->vis[a * N33 + points[t]], c->vis[b * N33 + points[t]]) * dot(d, d);
     }
     return e;
 }
 
-/* Stage 2a. BlazePose can take a person's front for their back (a figure
- * without a face, a walk toward the camera) for a few frames: every label
- * swaps, and the shoulders and hips turn half round between two frames,
- * which no one does. Each frame is labelled as given or swapped, the
- * choice over the whole clip by dynamic programming: the turns past
- * FACING_TURN between present frames (within 0.1 s, in one shot) cost their
- * excess squared, a relabelled frame FACING_RELABEL_COST (the labels are
- * right most of the time) and a change FACING_CHANGE_COST. A real turn,
- * however fast, passes through the side view and costs nothing. buf holds
- * 2 n doubles; returns the frames relabelled. */
+/* The larger turn (radians, about the vertical) of the shoulders' and the
+ * hips' left-to-right lines from frame b to frame a, as given. */
+static double facing_turn(const clip *c, int a, int b)
+{
+    static const int line[2][2] = {{KIRE_LM_LEFT_SHOULDER, KIRE_LM_RIGHT_SHOULDER}, {KIRE_LM_LEFT_HIP, KIRE_LM_RIGHT_HIP}};
+    double turn = 0;
+    for (int p = 0; p < 2; p++) {
+        v3 u = sub(c->P[a * N33 + line[p][0]], c->P[a * N33 + line[p][1]]), v = sub(c->P[b * N33 + line[p][0]], c->P[b * N33 + line[p][1]]);
+        u.y = v.y = 0;
+        turn = fmax(turn, acos(fmax(-1, fmin(1, dot(unit(u), unit(v))))));
+    }
+    return turn;
+}
+
+/* The present frame linked to frame i from before it (within 0.1 s, in one shot), or -1. */
+static int facing_link(const clip *c, int i)
+{
+    int gap = (int)lround(0.1 * c->fps), b = i - 1;
+    while (b >= 0 && !c->present[b]) b--;
+    if (b < 0 || !c->present[i] || i - b > (gap > 1 ? gap : 1)) return -1;
+    for (int j = b + 1; j <= i; j++)
+        if (c->cut[j]) return -1;
+    return b;
+}
+
+/* Runs of relabelled frames (labelling[i] != FACING_GIVEN) that meet no
+ * turn past FACING_TURN at either end go back to the labels as given. */
+static void drop_unturned_runs(const clip *c, uint8_t *labelling)
+{
+    for (int i = 0, j; i < c->n; i = j) {
+        for (j = i + 1; j < c->n && !labelling[j] == !labelling[i]; j++) ;
+        if (!labelling[i]) continue;
+        int first = i, last = j - 1, next = j;
+        while (first < last && !c->present[first]) first++;
+        while (last > first && !c->present[last]) last--;
+        while (next < c->n && !c->present[next]) next++;
+        int before = facing_link(c, first), after = next < c->n && facing_link(c, next) == last ? next : -1;
+        int turned = (before >= 0 && facing_turn(c, first, before) > FACING_TURN) || (after >= 0 && facing_turn(c, after, last) > FACING_TURN);
+        if (!turned) memset(labelling + i, FACING_GIVEN, (size_t)(j - i));
+    }
+}
+
+/* Stage 2a. BlazePose can take a person's front for their back for a
+ * stretch of frames (a figure turning its back, a walk toward the camera):
+ * every label swaps, and the picture's depth is taken the wrong way round
+ * (the body mirrored front to back, as on the mocap dance at 35 degrees,
+ * where the dancer turns her back through the side view and BlazePose
+ * turns her the other way, to face the camera, until it jumps back 130
+ * degrees in a frame 18 frames later) or not (the walk toward the camera).
+ * Each frame is labelled as given, swapped or swapped and mirrored, the
+ * choice over the whole clip by dynamic programming: the points' moves
+ * between linked frames (facing_move), FACING_RELABEL_COST a relabelled
+ * frame and FACING_CHANGE_COST a change; then a run that meets none of
+ * BlazePose's own quarter turns in a frame is dropped (drop_unturned_runs).
+ * A real turn, however fast, moves the points less as given than
+ * relabelled. Which side of such a turn is wrong, nothing but the labels'
+ * being right most of the time tells: the shorter run is relabelled (on
+ * the mocap kick at 35 degrees BlazePose lags a spin by four frames and
+ * catches up in one, and the four after it are relabelled, wrongly). buf
+ * holds 3 n doubles; returns the frames relabelled. */
 static int relabel_facing(clip *c, double *buf)
 {
-    int n = c->n, prev = -1, gap = (int)lround(0.1 * c->fps), relabelled = 0;
-    uint8_t *from = malloc((size_t)n * 2);
-    double *cost = buf; /* [n][2]: the cheapest labelling up to frame i, frame i as given (0) or swapped (1) */
+    int n = c->n, relabelled = 0;
+    uint8_t *from = malloc((size_t)n * (FACING_STATES + 1)), *labelling = from ? from + (size_t)n * FACING_STATES : NULL;
+    double *cost = buf; /* [n][FACING_STATES]: the cheapest labelling up to frame i, frame i labelled s */
     if (!from) return 0;
     for (int i = 0; i < n; i++) {
-        int linked = prev >= 0 && c->present[i] && i - prev <= (gap > 1 ? gap : 1);
-        for (int j = prev + 1; linked && j <= i; j++) linked = !c->cut[j];
-        for (int s = 0; s < 2; s++) {
+        int b = facing_link(c, i);
+        for (int s = 0; s < FACING_STATES; s++) {
             double best = 1e300;
-            for (int q = 0; q < 2; q++) {
-                double t = (i ? cost[(i - 1) * 2 + q] : 0) + (q != s ? FACING_CHANGE_COST : 0);
-                if (linked) t += facing_jump(c, i, s, prev, q);
-                if (t < best) best = t, from[i * 2 + s] = (uint8_t)q;
+            for (int q = 0; q < FACING_STATES; q++) {
+                double t = (i ? cost[(i - 1) * FACING_STATES + q] : 0) + (q != s ? FACING_CHANGE_COST : 0);
+                if (b >= 0) t += facing_move(c, i, s, b, q);
+                if (t < best) best = t, from[i * FACING_STATES + s] = (uint8_t)q;
             }
-            cost[i * 2 + s] = best + (s && c->present[i] ? FACING_RELABEL_COST : 0);
+            cost[i * FACING_STATES + s] = best + (s != FACING_GIVEN && c->present[i] ? FACING_RELABEL_COST : 0);
         }
-        if (c->present[i]) prev = i;
     }
-    for (int i = n - 1, s = cost[(n - 1) * 2 + 1] < cost[(n - 1) * 2]; i >= 0; s = from[i * 2 + s], i--)
-        if (s && c->present[i]) swap_labels(c, i, 2), relabelled++;
+    int s = FACING_GIVEN;
+    for (int q = 1; q < FACING_STATES; q++)
+        if (cost[(n - 1) * FACING_STATES + q] < cost[(n - 1) * FACING_STATES + s]) s = q;
+    for (int i = n - 1; i >= 0; s = from[i * FACING_STATES + s], i--) labelling[i] = (uint8_t)s;
+    drop_unturned_runs(c, labelling);
+    for (int i = 0; i < n; i++) {
+        if (!labelling[i] || !c->present[i]) continue;
+        swap_labels(c, i, 2), relabelled++;
+        if (labelling[i] == FACING_MIRRORED) {
+            double z = 2 * mid(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]).z;
+            for (int k = 0; k < N33; k++) c->P[i * N33 + k].z = z - c->P[i * N33 + k].z;
+        }
+    }
     free(from);
     return relabelled;
 }

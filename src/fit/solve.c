@@ -99,13 +99,15 @@ static int is_shoulder(int k)
 /* BlazePose can take a person's front for their back: every label swaps and, where it took the
  * picture's depth the wrong way round too, the body is mirrored front to back (relabel_facing).
  * What a relabelled frame costs and a change between labellings (m^2, against the summed squared
- * moves of 13 points between frames: about one frame of BlazePose's tremble; at 0.01 the
- * openpose clip's last 33 frames were relabelled, at 0.03 the mocap dance at 35 degrees no
- * longer was). A run of relabelled frames is kept only where BlazePose's own shoulders or hips
- * turn past FACING_TURN (radians) between two frames at one of its ends: a run that starts and
- * ends in the side view, where a mirrored body turns smoothly into the given one, has nothing to
- * tell it from the labels as given (the sports2d clip's walk from the side: 13 frames, and 3). */
-#define FACING_RELABEL_COST 0.02
+ * moves of 13 points between frames: about a frame of BlazePose's tremble; 0.01 to 0.02 relabel
+ * the same frames on every ground-truth clip; at 0.005 the walk from the side was relabelled too
+ * and slid 16 mm a frame, at 0.03 the mocap dance at 35 degrees was left as it came).
+ * A run of relabelled frames is kept only where BlazePose's own shoulders or hips turn past
+ * FACING_TURN (radians) between two frames at one of its ends (drop_unturned_runs): a run that
+ * starts and ends in the side view, where a mirrored body turns smoothly into the given one, has
+ * nothing to tell it from the labels as given (the sports2d clip's walk from the side: 13 frames,
+ * and 3). */
+#define FACING_RELABEL_COST 0.015
 #define FACING_CHANGE_COST 0.01
 #define FACING_TURN (M_PI / 2)
 /* The planted frames' weight when a foot's lock correction is smoothed (settle_correction). */
@@ -242,13 +244,14 @@ static double facing_move(const clip *c, int a, int la, int b, int lb)
 }
 
 /* The larger turn (radians, about the vertical) of the shoulders' and the
- * hips' left-to-right lines from frame b to frame a, as given. */
-static double facing_turn(const clip *c, int a, int b)
+ * hips' left-to-right lines from frame b labelled lb to frame a labelled la. */
+static double facing_turn(const clip *c, int a, int la, int b, int lb)
 {
     static const int line[2][2] = {{KIRE_LM_LEFT_SHOULDER, KIRE_LM_RIGHT_SHOULDER}, {KIRE_LM_LEFT_HIP, KIRE_LM_RIGHT_HIP}};
     double turn = 0;
     for (int p = 0; p < 2; p++) {
-        v3 u = sub(c->P[a * N33 + line[p][0]], c->P[a * N33 + line[p][1]]), v = sub(c->P[b * N33 + line[p][0]], c->P[b * N33 + line[p][1]]);
+        v3 u = sub(facing_point(c, a, la, line[p][0]), facing_point(c, a, la, line[p][1]));
+        v3 v = sub(facing_point(c, b, lb, line[p][0]), facing_point(c, b, lb, line[p][1]));
         u.y = v.y = 0;
         turn = fmax(turn, acos(fmax(-1, fmin(1, dot(unit(u), unit(v))))));
     }
@@ -266,20 +269,36 @@ static int facing_link(const clip *c, int i)
     return b;
 }
 
-/* Runs of relabelled frames (labelling[i] != FACING_GIVEN) that meet no
- * turn past FACING_TURN at either end go back to the labels as given. */
+/* Whether the run's end from frame b to frame a turns past FACING_TURN
+ * as given, and under the labellings chosen (b or a < 0: no end). */
+static void run_end(const clip *c, const uint8_t *labelling, int a, int b, int *given, int *chosen)
+{
+    if (a < 0 || b < 0) return;
+    *given |= facing_turn(c, a, FACING_GIVEN, b, FACING_GIVEN) > FACING_TURN;
+    *chosen |= facing_turn(c, a, labelling[a], b, labelling[b]) > FACING_TURN;
+}
+
+/* Runs of relabelled frames (labelling[i] != FACING_GIVEN) go back to the
+ * labels as given unless BlazePose's shoulders or hips turn past
+ * FACING_TURN at one of the run's ends as given, and at neither under the
+ * labellings chosen: a relabelling mends a turn no one makes and makes
+ * none itself (a body near the side view mirrored; one swapped where
+ * BlazePose swapped it). Swapped alone, a frame standing square to the
+ * camera moves its points little (left and right lie near each other)
+ * but turns half round: the lite model's first, jumbled frames of the
+ * mocap dance had five frames relabelled so, and 14 mm/f^3 of jitter. */
 static void drop_unturned_runs(const clip *c, uint8_t *labelling)
 {
     for (int i = 0, j; i < c->n; i = j) {
         for (j = i + 1; j < c->n && !labelling[j] == !labelling[i]; j++) ;
         if (!labelling[i]) continue;
-        int first = i, last = j - 1, next = j;
+        int first = i, last = j - 1, next = j, given = 0, chosen = 0;
         while (first < last && !c->present[first]) first++;
         while (last > first && !c->present[last]) last--;
         while (next < c->n && !c->present[next]) next++;
-        int before = facing_link(c, first), after = next < c->n && facing_link(c, next) == last ? next : -1;
-        int turned = (before >= 0 && facing_turn(c, first, before) > FACING_TURN) || (after >= 0 && facing_turn(c, after, last) > FACING_TURN);
-        if (!turned) memset(labelling + i, FACING_GIVEN, (size_t)(j - i));
+        run_end(c, labelling, first, facing_link(c, first), &given, &chosen);
+        if (next < c->n && facing_link(c, next) == last) run_end(c, labelling, next, last, &given, &chosen);
+        if (!given || chosen) memset(labelling + i, FACING_GIVEN, (size_t)(j - i));
     }
 }
 
@@ -293,8 +312,9 @@ static void drop_unturned_runs(const clip *c, uint8_t *labelling)
  * Each frame is labelled as given, swapped or swapped and mirrored, the
  * choice over the whole clip by dynamic programming: the points' moves
  * between linked frames (facing_move), FACING_RELABEL_COST a relabelled
- * frame and FACING_CHANGE_COST a change; then a run that meets none of
- * BlazePose's own quarter turns in a frame is dropped (drop_unturned_runs).
+ * frame and FACING_CHANGE_COST a change; then a run that mends none of
+ * BlazePose's own quarter turns in a frame, or makes one, is dropped
+ * (drop_unturned_runs).
  * A real turn, however fast, moves the points less as given than
  * relabelled. Which side of such a turn is wrong, nothing but the labels'
  * being right most of the time tells: the shorter run is relabelled (on

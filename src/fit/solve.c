@@ -102,11 +102,11 @@ static int is_shoulder(int k)
  * moves of 13 points between frames: about a frame of BlazePose's tremble; 0.01 to 0.02 relabel
  * the same frames on every ground-truth clip; at 0.005 the walk from the side was relabelled too
  * and slid 16 mm a frame, at 0.03 the mocap dance at 35 degrees was left as it came).
- * A run of relabelled frames is kept only where BlazePose's own shoulders or hips turn past
- * FACING_TURN (radians) between two frames at one of its ends (drop_unturned_runs): a run that
- * starts and ends in the side view, where a mirrored body turns smoothly into the given one, has
- * nothing to tell it from the labels as given (the sports2d clip's walk from the side: 13 frames,
- * and 3). */
+ * A run of relabelled frames is kept only where it mends a turn past FACING_TURN (radians) that
+ * BlazePose's own shoulders or hips make between two frames at one of its ends, and makes none
+ * (drop_unturned_runs): a run that starts and ends in the side view, where a mirrored body turns
+ * smoothly into the given one, has nothing to tell it from the labels as given (the sports2d
+ * clip's walk from the side: 13 frames, and 3). */
 #define FACING_RELABEL_COST 0.015
 #define FACING_CHANGE_COST 0.01
 #define FACING_TURN (M_PI / 2)
@@ -314,13 +314,13 @@ static void drop_unturned_runs(const clip *c, uint8_t *labelling)
  * between linked frames (facing_move), FACING_RELABEL_COST a relabelled
  * frame and FACING_CHANGE_COST a change; then a run that mends none of
  * BlazePose's own quarter turns in a frame, or makes one, is dropped
- * (drop_unturned_runs).
- * A real turn, however fast, moves the points less as given than
- * relabelled. Which side of such a turn is wrong, nothing but the labels'
- * being right most of the time tells: the shorter run is relabelled (on
- * the mocap kick at 35 degrees BlazePose lags a spin by four frames and
- * catches up in one, and the four after it are relabelled, wrongly). buf
- * holds 3 n doubles; returns the frames relabelled. */
+ * (drop_unturned_runs). A real turn, however fast, moves the points less
+ * as given than relabelled. Which side of one of BlazePose's quarter turns
+ * is wrong, nothing but the labels' being right most of the time tells:
+ * the shorter run is relabelled (on the mocap kick at 35 degrees
+ * BlazePose lags a spin by four frames and catches up in one, and the four
+ * after it are relabelled, wrongly). buf holds 3 n doubles; returns the
+ * frames relabelled. */
 static int relabel_facing(clip *c, double *buf)
 {
     int n = c->n, relabelled = 0;

@@ -344,8 +344,7 @@ static kire_status smooth_middle(v3 *mid, const v3 *end, const v3 *hips, const u
             double v = b > a ? len(d) * fps / (b - a) : 0;
             lambda[i] = kire_smooth_lambda(rest + fmin(v / (MIDDLE_FAST * o->smooth_speed), 1) * (o->smooth_max_hz - rest), fps);
         }
-        for (int i = 1; i < n; i++)
-            if (cut[i]) lambda[i - 1] = lambda[i] = 0;
+        kire_smooth_break_at_cuts(cut, n, lambda);
         for (int a = 0; a < 3; a++) kire_smooth_solve(y[a], w, lambda, n, x[a], work);
         for (int i = 0; i < n; i++) m[(size_t)i * KIRE_FIT_MIDDLE] = add(hips[i], V(x[0][i], x[1][i], x[2][i]));
     }

@@ -14,6 +14,12 @@
 #include <math.h>
 #include <string.h>
 
+void kire_smooth_break_at_cuts(const uint8_t *cut, int n, double *lambda)
+{
+    for (int i = 1; i < n; i++)
+        if (cut[i]) lambda[i - 1] = lambda[i] = 0;
+}
+
 double kire_smooth_lambda(double cutoff_hz, double fps)
 {
     double w = 2 * M_PI * cutoff_hz / fps; /* rad per sample */

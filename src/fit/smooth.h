@@ -2,9 +2,16 @@
 #ifndef KIRE_FIT_SMOOTH_H
 #define KIRE_FIT_SMOOTH_H
 
+#include <stdint.h>
+
 /* Lambda of the second-difference penalty whose half-power cutoff is
  * cutoff_hz at fps samples per second. */
 double kire_smooth_lambda(double cutoff_hz, double fps);
+
+/* No second difference straddles a cut (cut[i]: sample i starts a new
+ * shot): lambda zeroed either side of each, so one shot's motion is not
+ * smeared into the next. */
+void kire_smooth_break_at_cuts(const uint8_t *cut, int n, double *lambda);
 
 /* Solves (W + D^T Lambda D) x = W y for one signal of n samples; lambda[i]
  * weighs the second difference centred on sample i (lambda[0] and

@@ -160,13 +160,6 @@ static void swap_labels(clip *c, int i, int group)
 static int cmpd(const void *a, const void *b);
 static double body_pixels(const clip *c, double *buf);
 
-/* No second difference straddles a cut: a shot's motion is not smeared into the next. */
-static void break_at_cuts(const clip *c, double *lambda)
-{
-    for (int i = 1; i < c->n; i++)
-        if (c->cut[i]) lambda[i - 1] = lambda[i] = 0;
-}
-
 /* Hip-relative point k of frame i. */
 static v3 rel_point(const clip *c, int i, int k)
 {
@@ -595,7 +588,7 @@ static void place_roots(clip *c, const v3 *root, const double *w, const kire_fit
     for (int d = 0; d < 3; d++) {
         double l = kire_smooth_lambda(d == 2 ? o->root_depth_hz : o->smooth_max_hz, c->fps);
         for (int i = 0; i < n; i++) lambda[i] = l;
-        break_at_cuts(c, lambda);
+        kire_smooth_break_at_cuts(c->cut, c->n, lambda);
         kire_smooth_robust((const double *const *)&y[d], 1, w, lambda, n, d == 2 ? 0.3 : 0.05, 0, 2, &x[d], work);
     }
     for (int i = 0; i < n; i++)
@@ -698,11 +691,11 @@ static void smooth_track(const clip *c, v3 *track, size_t stride, const double *
     }
     double l0 = kire_smooth_lambda(speed_hz, fps);
     for (int i = 0; i < n; i++) lambda[i] = l0;
-    break_at_cuts(c, lambda);
+    kire_smooth_break_at_cuts(c->cut, c->n, lambda);
     kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0.05, 0, 2, x, work);
     track_speed(x, n, fps, speed);
     adaptive_lambda(speed, n, o, fast_hz, fps, lambda);
-    break_at_cuts(c, lambda);
+    kire_smooth_break_at_cuts(c->cut, c->n, lambda);
     kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0.05, o->accel_knee / (fps * fps), 3, x, work);
     for (int i = 0; i < n; i++) track[i * stride] = V(x[0][i], x[1][i], x[2][i]);
 }
@@ -1027,7 +1020,7 @@ static void root_from_contacts(clip *c, const v3 *back, const double *weight, v3
         w[i] = sw > 0 ? fmax(wl, wr) : 0.01; /* between contacts: bridged, drawn weakly back to no shift */
         lambda[i] = l;
     }
-    break_at_cuts(c, lambda);
+    kire_smooth_break_at_cuts(c->cut, c->n, lambda);
     kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0, 0, 0, x, work);
     v3 *r = (v3 *)(buf + 13 * (size_t)n); /* 3n doubles */
     for (int i = 0; i < n; i++) {
@@ -1197,7 +1190,7 @@ static void settle_correction(const clip *c, v3 *corr, const double *weight, dou
             w[i] = 1 + SETTLE_HOLD * h * h * h * h;
             lambda[i] = l;
         }
-        break_at_cuts(c, lambda);
+        kire_smooth_break_at_cuts(c->cut, c->n, lambda);
         kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0, 0, 0, x, work);
         for (int i = 0; i < n; i++) d[i] = V(x[0][i], x[1][i], x[2][i]);
     }

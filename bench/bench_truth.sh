@@ -3,7 +3,8 @@
 # Clips: Kire's demo figure rendered from the front and from 35 degrees to the
 # side, playing its built-in motion and the shared mocap (Bandai Namco walk,
 # kick, dance; CMU salsa: travel, turns, real foot contacts; the walk also
-# from 90 degrees, crossing the picture), and the rigged
+# from 90 degrees, crossing the picture), an MMD dance (WAVEFILE, its legs
+# by the model's leg IK), and the rigged
 # glTF characters of ../shared/data/characters (Xbot and Soldier walking)
 # rendered by Blender (scripts/render_character.py) from the same two
 # angles; exact joints and camera exported for every frame. For each: the
@@ -64,6 +65,22 @@ if [[ -d ../shared/data/bvh ]]; then
       fi
       clips+=("mocap $mn ${angle}°|$clip|$truth")
     done
+  done
+fi
+# Kire's figure dancing a real MMD choreography: WAVEFILE (hino) on Miku v2, 12 s from 30 s (steps,
+# turns, arm waves, wide stances), its legs posed by the model's own leg IK (kire emphasize --strength 0
+# to a BVH: kire_mmd_bake), from the front and 35 degrees; cached by the renderer's and the MMD code's sources.
+vmd=../shared/data/mmd/motions/wavefile/wavefile_v2.vmd pmd=../shared/data/mmd/models/miku_v2/miku_v2.pmd
+if [[ -f $vmd && -f $pmd ]]; then
+  mkey=$(cat src/mmd/*.c | sha256sum | cut -c1-8)
+  for angle in 0 35; do
+    clip="$CACHE/mmd-${mkey}_wavefile_${angle}.mp4"; truth="$CACHE/mmd-${mkey}_wavefile_${angle}.json"
+    if [[ ! -f "$clip" || ! -f "$truth" ]]; then
+      [[ -f "$T/wavefile.bvh" ]] || "$KIRE" emphasize "$vmd" --pmx "$pmd" --strength 0 -o "$T/wavefile.bvh" -q --force
+      "$KIRE" render-demo -o "$clip" --truth "$truth" --motion "$T/wavefile.bvh" --motion-start 30 --seconds 12 \
+        --size 1280x720 --camera-angle "$angle" --force
+    fi
+    clips+=("MMD dance ${angle}°|$clip|$truth")
   done
 fi
 # Blender renders of the shared characters (installed on demand; cached by script and character).

@@ -1024,6 +1024,12 @@ KIRE_API kire_status kire_mmd_from_motion(const kire_motion *m, const kire_mmd_m
  * every bone's keys interpolated as MMD does. */
 KIRE_API kire_status kire_mmd_to_motion(const kire_mmd_model *model, const kire_vmd *v, double scale, kire_motion *out,
                                kire_error *err);
+/* m (kire_mmd_to_motion's motion of v on model, or one made from it) made
+ * self-contained for a BVH, in place: its legs posed as the model's leg and
+ * toe IK pose them in MMD (IK the VMD's property keys switch off is left
+ * off), and roots after the first hung from it, their world motion kept.
+ * KIRE_ERR_NOMEM. */
+KIRE_API kire_status kire_mmd_bake(const kire_mmd_model *model, const kire_vmd *v, kire_motion *m, kire_error *err);
 /* Kire's emphasis on an MMD motion (README, "MikuMikuDance"): out is in's
  * bones re-keyed every frame; rep and emphasised (the motion, may be NULL)
  * as kire_emphasize's. */
@@ -1036,7 +1042,8 @@ KIRE_API kire_status kire_mmd_emphasize(const kire_mmd_model *model, const kire_
 KIRE_API kire_status kire_mmd_keyframes(const kire_mmd_model *model, const kire_emphasis_report *rep, double scale, kire_vmd *v,
                                int *every, double *max_m, kire_error *err);
 /* World positions of model's bones under v at one frame (world_pos[bones][3],
- * model units, MMD axes), as MMD poses it (IK included). */
+ * model units, MMD axes), as the keys pose them: IK not solved (an IK bone
+ * is where its keys put it; kire_mmd_bake solves the IK on a motion). */
 KIRE_API kire_status kire_mmd_pose(const kire_mmd_model *model, const kire_vmd *v, uint32_t frame, float *world_pos,
                           kire_error *err);
 

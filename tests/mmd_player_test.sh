@@ -5,8 +5,10 @@
 # wrists and ankles the player shows, after its IK, are compared with where
 # Kire put them (tests/mmd_pose_dump: Kire's FK, the ankles at their 足ＩＫ
 # targets): within 2 cm; and on a mocap walk, feet Kire planted stay planted
-# in the player (under 5 mm/frame). Saves mmd_player.png beside the test
-# binaries. Skipped (77) without Chromium, the npm packages or the models.
+# in the player (under 5 mm/frame); a real dance converted to BVH has its
+# ankles and toes where the player's IK puts them (within 1 cm). Saves
+# mmd_player.png beside the test binaries. Skipped (77) without Chromium,
+# the npm packages or the models.
 set -u
 KIRE="$1"
 SHARED="${KIRE_SHARED_DATA:-$2}"
@@ -73,5 +75,17 @@ if [[ -f "$miku" && -f "$dance" ]]; then
         awk '{d=sqrt(($2-$5)^2+($3-$6)^2+($4-$7)^2)*8; if (d>w) w=d; n++} END {printf "%d %.2f", n, w}')
   echo "wavefile emphasised by Kire on Miku: ${res%% *} hand positions, farthest ${res##* } cm (at 8 cm per unit) from Kire's"
   [[ ${res%% *} -gt 20 ]] && awk -v w="${res##* }" 'BEGIN { exit !(w < 2.0) }' || { echo "FAIL: the player's hands are not Kire's"; fail=1; }
+  # 4. The dance as a BVH (which has no IK: Kire poses the legs by the model's leg and toe IK): the
+  #    ankles and toes where the player's IK puts them.
+  "$KIRE" emphasize "$dance" -o "$T/wave.bvh" --pmx "$miku" --strength 0 -q || fail=1
+  frames=$(seq 380 60 2780)
+  feet=左足首,右足首,左つま先,右つま先
+  timeout 300 node "$here/threejs/mmd_run.mjs" "$miku" "$dance" "$T/wave_in.png" $feet $frames > "$T/bp.txt" || { echo "FAIL: the dance's page"; fail=1; }
+  "$(dirname "$KIRE")/tests/fk_dump" "$T/wave.bvh" $frames | grep -E " (${feet//,/|}) " > "$T/bk.txt"
+  res=$(join -j1 <(awk '{print $1":"$2, $3, $4, $5}' "$T/bk.txt" | sort) <(awk '{print $1":"$2, $3, $4, $5}' "$T/bp.txt" | sort) |
+        awk '{d=sqrt(($2-$5*0.08)^2+($3-$6*0.08)^2+($4-$7*0.08)^2)*100; if (d>w) w=d; s+=d; n++} END {printf "%d %.2f %.2f", n, n ? s/n : 0, w}')
+  read -r cnt mean worst <<< "$res"
+  echo "wavefile on Miku as BVH: $cnt ankle and toe positions, $mean cm on average, at most $worst cm from the player's (after its IK)"
+  [[ $cnt -gt 100 ]] && awk -v w="$worst" 'BEGIN { exit !(w < 1.0) }' || { echo "FAIL: the BVH's feet are not where MMD's IK puts them"; fail=1; }
 fi
 [[ $fail == 0 ]] && echo "${#models[@]} passed, 0 failed" || exit 1

@@ -3,7 +3,8 @@
  * key for key (and the shared real dances byte for byte), truncated or
  * corrupt VMD/PMX/PMD refused cleanly, the shared models' bones and IK,
  * and Kire's motion on a model: every limb pointing where Kire's points,
- * 足ＩＫ where Kire's ankle is, leg IK turned off when FK legs are asked for.
+ * 足ＩＫ where Kire's ankle is, leg IK turned off when FK legs are asked for;
+ * a VMD's legs posed by its IK for a BVH.
  */
 #include "test_util.h"
 
@@ -382,6 +383,114 @@ static void test_vmd_motion_round_trip(void **state)
     kire_mmd_model_free(&model);
 }
 
+/* A VMD's legs posed for a BVH (kire_mmd_bake): on the standard model, the
+ * hips lowered 3 units (a crouch) and 左足ＩＫ moved forward, the left ankle
+ * comes to 左足ＩＫ once the knee has started to bend (from a straight knee
+ * MMD's CCD bends it slowly), the knee turns about its X axis alone and
+ * within its limit, the toe points at 左つま先ＩＫ; 右足ＩＫ switched off
+ * from frame 20 leaves the right leg as its keys had it (tests/
+ * mmd_player_test.sh compares a real dance with three.js's MMD player). Miku v2's second and third roots
+ * (her 足ＩＫ) hang from センター with their world motion kept. */
+static double dist3(const float *a, const float *b) { return sqrt(pow(a[0] - b[0], 2) + pow(a[1] - b[1], 2) + pow(a[2] - b[2], 2)); }
+
+static void test_vmd_bake(void **state)
+{
+    (void)state;
+    kire_mmd_model model;
+    kire_error err;
+    assert_int_equal(kire_mmd_model_standard(&model, &err), KIRE_OK);
+    kire_vmd_bone_key keys[6];
+    memset(keys, 0, sizeof keys);
+    const char *names[6] = {"センター", "センター", "左足ＩＫ", "左足ＩＫ", "右足ＩＫ", "左つま先ＩＫ"};
+    for (int i = 0; i < 6; i++) {
+        snprintf(keys[i].name, sizeof keys[i].name, "%s", names[i]);
+        keys[i].frame = i == 1 || i == 3 ? 30 : 0;
+        keys[i].rot[3] = 1;
+        memcpy(keys[i].interp, kire_vmd_interp_linear, 64);
+    }
+    keys[1].pos[1] = -3;                      /* the hips 24 cm lower at frame 30 */
+    keys[3].pos[1] = 1.5f, keys[3].pos[2] = -2; /* the left foot lifted and forward (MMD's front is -Z) */
+    kire_vmd_ik_state ik[1] = {{"右足ＩＫ", {0}, 0}};
+    kire_vmd_property_key pk = {20, 1, 1, ik};
+    kire_vmd v;
+    memset(&v, 0, sizeof v);
+    v.bone_keys = keys, v.n_bone_keys = 6, v.property_keys = &pk, v.n_property_keys = 1, v.n_sections = 6;
+    kire_motion m, fk;
+    assert_int_equal(kire_mmd_to_motion(&model, &v, 0.08, &m, &err), KIRE_OK);
+    assert_int_equal(kire_motion_copy(&fk, &m, &err), KIRE_OK);
+    assert_int_equal(kire_mmd_bake(&model, &v, &m, &err), KIRE_OK);
+    const int J = m.skel.n_joints, F = m.n_frames;
+    float *wp = malloc((size_t)F * J * 3 * sizeof *wp), *wr = malloc((size_t)F * J * 4 * sizeof *wr);
+    assert_int_equal(kire_motion_fk(&m, wp, wr), KIRE_OK);
+    int an = -1, kn = -1, ik_l = -1, toe = -1, toe_ik = -1, r_kn = -1;
+    for (int j = 0; j < J; j++) {
+        const char *n = m.skel.name[j];
+        if (!strcmp(n, "左足首")) an = j;
+        if (!strcmp(n, "左ひざ")) kn = j;
+        if (!strcmp(n, "左足ＩＫ")) ik_l = j;
+        if (!strcmp(n, "左つま先")) toe = j;
+        if (!strcmp(n, "左つま先ＩＫ")) toe_ik = j;
+        if (!strcmp(n, "右ひざ")) r_kn = j;
+    }
+    assert_true(an >= 0 && kn >= 0 && ik_l >= 0 && toe >= 0 && toe_ik >= 0 && r_kn >= 0);
+    double worst_ankle = 0, worst_toe = 0, bend = 0;
+    for (int f = 0; f < F; f++) {
+        /* From a straight knee CCD bends it slowly (as in MMD): by frame 10 the leg is bent 20 degrees. */
+        if (f >= 10) worst_ankle = fmax(worst_ankle, dist3(&wp[((size_t)f * J + an) * 3], &wp[((size_t)f * J + ik_l) * 3]));
+        const float *q = &m.local_rot[((size_t)f * J + kn) * 4];
+        assert_float_equal(q[2], 0, 1e-6);
+        assert_float_equal(q[3], 0, 1e-6);
+        double a = 2 * atan2(q[1], q[0]); /* Kire's axes: MMD's limit -180..-0.5 degrees about X is 0.5..180 */
+        assert_true(a >= 0.5 * M_PI / 180 - 1e-4 && a <= M_PI + 1e-4);
+        bend = fmax(bend, a);
+        const float *A = &wp[((size_t)f * J + an) * 3], *T = &wp[((size_t)f * J + toe) * 3], *G = &wp[((size_t)f * J + toe_ik) * 3];
+        double u[3], g[3], nu = 0, ng = 0, d = 0;
+        for (int c = 0; c < 3; c++) u[c] = T[c] - A[c], g[c] = G[c] - A[c], nu += u[c] * u[c], ng += g[c] * g[c], d += u[c] * g[c];
+        worst_toe = fmax(worst_toe, acos(fmin(1, d / sqrt(nu * ng))) * 180 / M_PI);
+        if (f >= 20) /* the right leg's IK off: its keys' rotation (none: the rest pose) */
+            for (int c = 0; c < 4; c++)
+                assert_float_equal(m.local_rot[((size_t)f * J + r_kn) * 4 + c], fk.local_rot[((size_t)f * J + r_kn) * 4 + c], 1e-6);
+    }
+    print_message("bake: left ankle within %.3f mm of 左足ＩＫ (frames 10-30), knee bent up to %.0f degrees, toe %.2f degrees off its IK\n",
+                  worst_ankle * 1000, bend * 180 / M_PI, worst_toe);
+    assert_true(worst_ankle < 1e-3);
+    assert_true(bend > 30 * M_PI / 180); /* the crouch bends it */
+    assert_true(worst_toe < 1.0);
+    free(wp), free(wr);
+    kire_motion_free(&m);
+    kire_motion_free(&fk);
+    kire_mmd_model_free(&model);
+
+    const char *pm = shared_path("mmd/models/miku_v2/miku_v2.pmd");
+    if (!pm) return;
+    assert_int_equal(kire_mmd_model_read(pm, &model, &err), KIRE_OK);
+    assert_int_equal(kire_mmd_to_motion(&model, &v, 0.08, &m, &err), KIRE_OK);
+    int roots = 0;
+    for (int j = 0; j < m.skel.n_joints; j++) roots += m.skel.parent[j] < 0;
+    assert_true(roots > 1);
+    const int J2 = m.skel.n_joints, F2 = m.n_frames;
+    float *before = malloc((size_t)F2 * J2 * 3 * sizeof *before), *after = malloc((size_t)F2 * J2 * 3 * sizeof *after);
+    assert_int_equal(kire_motion_fk(&m, before, NULL), KIRE_OK);
+    assert_int_equal(kire_mmd_bake(&model, &v, &m, &err), KIRE_OK);
+    assert_int_equal(kire_motion_fk(&m, after, NULL), KIRE_OK);
+    roots = 0;
+    double moved = 0;
+    for (int j = 0; j < J2; j++) {
+        roots += m.skel.parent[j] < 0;
+        if (strstr(m.skel.name[j], "ＩＫ"))
+            for (int f = 0; f < F2; f++) moved = fmax(moved, dist3(&before[((size_t)f * J2 + j) * 3], &after[((size_t)f * J2 + j) * 3]));
+    }
+    assert_int_equal(roots, 1);
+    assert_true(moved < 1e-5);
+    char path[256];
+    tmp_path(path, sizeof path, "miku.bvh");
+    assert_int_equal(kire_bvh_write(path, &m, NULL, &err), KIRE_OK); /* one root: a BVH takes it */
+    unlink(path);
+    free(before), free(after);
+    kire_motion_free(&m);
+    kire_mmd_model_free(&model);
+}
+
 static int cmp_key_bytes(const void *a, const void *b) { return memcmp(a, b, sizeof(kire_vmd_bone_key)); }
 
 /* Kire's emphasis on an MMD dance: the hands snap per movement, their paths
@@ -527,6 +636,7 @@ int main(void)
         cmocka_unit_test(test_export_shared_models),
         cmocka_unit_test(test_export_refuses_other_skeletons),
         cmocka_unit_test(test_vmd_motion_round_trip),
+        cmocka_unit_test(test_vmd_bake),
         cmocka_unit_test(test_vmd_emphasis),
         cmocka_unit_test(test_keys_at_control_points),
     };

@@ -424,7 +424,7 @@ static int parse_args(int argc, char **argv, cli_opts *o)
     o->cmd = argv[1];
     o->bit = command_bit(argv[1]);
     kire_convert_opts_default(&o->conv);
-    if (o->bit == C_EMPHASIZE) o->conv.bvh_unit = 0; /* emphasize writes the input's units unless told */
+    if (o->bit == C_EMPHASIZE) o->conv.bvh_unit = 0; /* emphasize writes a BVH in its own units unless told (a VMD: cm) */
     /* landmarks writes MediaPipe's own estimate unless told (--second-look): one look a frame. */
     if (o->bit == C_LANDMARKS) o->conv.track.pose.second_look = KIRE_POSE_LOOK_ONCE;
     kire_demo_clip_opts_default(&o->demo);
@@ -695,9 +695,13 @@ static kire_status emph_vmd(emph_job *j, kire_error *err)
         fprintf(stderr, "kire: keyframes at the motion blocks' control points: %d keys instead of %d, wrists and feet within %.2f cm\n",
                 vout.n_bone_keys, every, moved * 100);
     if (!st && o->output && ends_with(o->output, ".vmd")) st = kire_vmd_write(o->output, &vout, o->force, err);
-    else if (!st && o->output) {
-        kire_bvh_write_opts wo = {o->conv.bvh_unit, o->force};
-        st = kire_bvh_write(o->output, &j->out, &wo, err);
+    else if (!st && o->output) { /* a BVH has no IK: the legs posed as MMD poses them; in cm unless told */
+        kire_bvh_write_opts wo = {o->conv.bvh_unit > 0 ? o->conv.bvh_unit : 0.01, o->force};
+        kire_motion baked;
+        memset(&baked, 0, sizeof baked);
+        if (!(st = kire_motion_copy(&baked, &j->out, err)) && !(st = kire_mmd_bake(&model, &vin, &baked, err)))
+            st = kire_bvh_write(o->output, &baked, &wo, err);
+        kire_motion_free(&baked);
     }
     kire_mmd_model_free(&model);
     kire_vmd_free(&vin);

@@ -1,7 +1,7 @@
 /*
  * retarget.c — any humanoid BVH onto Kire's skeleton, by positions: the
  * source's joints (found by name: Kire, Mixamo, CMU, Daz, Bandai Namco,
- * Unreal conventions) give BlazePose's 33 points per frame — hips,
+ * Unreal, MMD conventions) give BlazePose's 33 points per frame — hips,
  * shoulders, elbows, wrists, knees, ankles directly; head, hands and feet
  * from the source joints' own rotations, calibrated once per clip — and
  * the per-frame solver (frame.c) poses a Kire skeleton with the source's
@@ -152,12 +152,13 @@ kire_status kire_fit_retarget(const kire_motion *src, kire_motion *out, kire_err
     int found = 0;
     kire_status st = kire_limbs_find(k, NULL, mp.limb, &found, err);
     if (st) return st;
-    mp.head = find_name(k, "Head", NULL);
+    mp.head = find_name(k, "Head", "頭"); /* MMD's names as well: Kire writes them (kire emphasize IN.vmd -o OUT.bvh) */
     mp.neck = find_name(k, "Neck", "Neck1");
+    if (mp.neck < 0) mp.neck = find_name(k, "首", NULL);
     if (found < 4 || mp.head < 0)
         return kire_error_set(err, KIRE_ERR_UNSUPPORTED,
-                              "this skeleton has no arms, legs and head Kire can name (Kire, Mixamo, CMU, Daz, Bandai Namco "
-                              "or Unreal names are needed)");
+                              "this skeleton has no arms, legs and head Kire can name (Kire, Mixamo, CMU, Daz, Bandai Namco, "
+                              "Unreal or MMD names are needed)");
     for (int side = 0; side < 2; side++) mp.toe[side] = first_child(k, mp.limb[2 + side].end);
     const int J = k->n_joints, F = src->n_frames;
     src_frames s = {src, malloc((size_t)F * J * 3 * sizeof(float)), malloc((size_t)F * J * 4 * sizeof(float)),

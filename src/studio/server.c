@@ -143,7 +143,7 @@ typedef struct query {
     kire_convert_opts opts;
     kire_error err;
     int bad;
-    double opts_bvh_unit;         /* a VMD job's BVH download: the unit asked for (0: the motion's own, as kire emphasize) */
+    double opts_bvh_unit;         /* a VMD job's BVH download: the unit asked for (0: centimetres, as kire emphasize) */
     char json[4096];              /* the settings as a settings file */
     size_t json_n;
 } query;
@@ -192,7 +192,7 @@ static int read_query(struct MHD_Connection *c, query *q)
     double dflt_unit = q->opts.bvh_unit;
     q->opts.bvh_unit = 0;
     MHD_get_connection_values(c, MHD_GET_ARGUMENT_KIND, on_arg, q);
-    q->opts_bvh_unit = q->opts.bvh_unit; /* kire emphasize's default: the motion's own unit */
+    q->opts_bvh_unit = q->opts.bvh_unit; /* 0: none asked for (a VMD job's BVH: centimetres, as kire emphasize) */
     if (q->opts.bvh_unit == 0) q->opts.bvh_unit = dflt_unit; /* kire convert's default: centimetres */
     q->json_n += (size_t)snprintf(q->json + q->json_n, sizeof q->json - q->json_n, "\n}\n");
     return !q->bad;
@@ -323,7 +323,7 @@ static enum MHD_Result job_stats_or_plot(server *s, struct MHD_Connection *c, st
 }
 
 /* A VMD job with the query's settings, as kire emphasize IN.vmd does it: the VMD, or the emphasised
- * motion as BVH (view: centimetres, for the page; download: the motion's own unit, as the CLI). */
+ * motion as BVH, its IK solved (kire_mmd_bake), in centimetres unless the query names a unit. */
 static enum MHD_Result vmd_motion(server *s, struct MHD_Connection *c, studio_job *j, query *q, const char *ext, int download,
                                   const char *path, const char *name)
 {
@@ -338,8 +338,8 @@ static enum MHD_Result vmd_motion(server *s, struct MHD_Connection *c, studio_jo
         st = kire_mmd_keyframes(&j->mmd, &rep, 0.08, &out, &every, &moved, &err);
     if (!st && !strcmp(ext, ".vmd")) st = kire_vmd_write(path, &out, 0, &err);
     else if (!st) {
-        kire_bvh_write_opts wo = {download ? q->opts_bvh_unit : 0.01, 0};
-        st = kire_bvh_write(path, &em, &wo, &err);
+        kire_bvh_write_opts wo = {download && q->opts_bvh_unit > 0 ? q->opts_bvh_unit : 0.01, 0};
+        if (!(st = kire_mmd_bake(&j->mmd, &j->vmd, &em, &err))) st = kire_bvh_write(path, &em, &wo, &err);
     }
     if (have_rep) kire_emphasis_report_free(&rep);
     kire_vmd_free(&out);

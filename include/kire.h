@@ -1025,10 +1025,10 @@ KIRE_API kire_status kire_mmd_from_motion(const kire_motion *m, const kire_mmd_m
 KIRE_API kire_status kire_mmd_to_motion(const kire_mmd_model *model, const kire_vmd *v, double scale, kire_motion *out,
                                kire_error *err);
 /* m (kire_mmd_to_motion's motion of v on model, or one made from it) made
- * self-contained for a BVH, in place: its legs posed as the model's leg and
- * toe IK pose them in MMD (IK the VMD's property keys switch off is left
- * off), and roots after the first hung from it, their world motion kept.
- * KIRE_ERR_NOMEM. */
+ * self-contained for a BVH, in place: every IK chain of the model (legs,
+ * toes, hair) solved at every frame from the keyed pose as MMD's players
+ * solve it (IK the VMD's property keys switch off is left off), and roots
+ * after the first hung from it, their world motion kept. KIRE_ERR_NOMEM. */
 KIRE_API kire_status kire_mmd_bake(const kire_mmd_model *model, const kire_vmd *v, kire_motion *m, kire_error *err);
 /* Kire's emphasis on an MMD motion (README, "MikuMikuDance"): out is in's
  * bones re-keyed every frame; rep and emphasised (the motion, may be NULL)

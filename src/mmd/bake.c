@@ -1,5 +1,5 @@
 /*
- * bake.c — an MMD motion made self-contained for a BVH (kire/mmd.h:
+ * bake.c — an MMD motion made self-contained for a BVH (kire.h:
  * kire_mmd_bake): a VMD's legs follow 足ＩＫ and つま先ＩＫ, which only an
  * MMD player solves, so the leg bones' own keys (often none) do not pose
  * them; and a model may have several root bones (Miku v2's 足ＩＫ), which a
@@ -8,7 +8,8 @@
  * Every IK chain of the model (足ＩＫ: 足首 via ひざ and 足; つま先ＩＫ: つま先
  * via 足首; hair, ties) is solved each frame from the keyed pose, in bone
  * order, as MMD's players solve it: cyclic coordinate descent, a knee kept
- * turning about its X axis within its range (solve_ik). IK switched off by
+ * turning about its X axis within its range (solve_ik; three.js's
+ * CCDIKSolver as its MMDLoader sets it up for a PMD). IK switched off by
  * the VMD's property keys is left off. All in Kire's axes (kire/mmd.h).
  */
 #include "kire/mmd.h"
@@ -40,13 +41,17 @@ static int ik_on(const kire_vmd *v, const char *name, uint32_t f)
     return on;
 }
 
-/* One frame's forward kinematics (joints are parents first): world places P[J][3] and turns R[J][4]. */
-static void frame_fk(const kire_motion *m, int f, float (*P)[3], float (*R)[4])
+/* One frame's forward kinematics (joints are parents first): world places P[J][3] and turns R[J][4],
+ * of joint from and all below it (from 0 with below NULL: every joint). below: J bytes of work. */
+static void frame_fk(const kire_motion *m, int f, int from, uint8_t *below, float (*P)[3], float (*R)[4])
 {
     const int J = m->skel.n_joints;
-    for (int j = 0; j < J; j++) {
-        const float *lp = &m->local_pos[((size_t)f * J + j) * 3], *lr = &m->local_rot[((size_t)f * J + j) * 4];
+    if (below) memset(below, 0, (size_t)J), below[from] = 1;
+    for (int j = from; j < J; j++) {
         int p = m->skel.parent[j];
+        if (below && j > from && (p < 0 || !below[p])) continue;
+        if (below) below[j] = 1;
+        const float *lp = &m->local_pos[((size_t)f * J + j) * 3], *lr = &m->local_rot[((size_t)f * J + j) * 4];
         if (p < 0) {
             memcpy(P[j], lp, sizeof P[j]);
             memcpy(R[j], lr, sizeof R[j]);
@@ -89,8 +94,10 @@ static int x_hinge(const kire_mmd_ik_link *L)
 /* MMD's IK as its players solve it (cyclic coordinate descent, three.js's CCDIKSolver): loops times,
  * each link from the effector's parent up turned by the shortest turn (at most limit radians) that
  * points the effector at the IK bone; a knee's turn kept about its X axis, of the same size, and within
- * its range. Frame f's local rotations change; P/R its world places and turns, kept up to date. */
-static void solve_ik(kire_motion *m, const kire_mmd_bone *B, const ik_chain *c, int f, float (*P)[3], float (*R)[4])
+ * its range. Frame f's local rotations change; P/R its world places and turns, kept up to date (below:
+ * frame_fk's work). */
+static void solve_ik(kire_motion *m, const kire_mmd_bone *B, const ik_chain *c, int f, uint8_t *below, float (*P)[3],
+                     float (*R)[4])
 {
     const int J = m->skel.n_joints;
     float goal[3];
@@ -127,7 +134,7 @@ static void solve_ik(kire_motion *m, const kire_mmd_bone *B, const ik_chain *c, 
             }
             kire_quat_normalize(nq);
             memcpy(lr, nq, sizeof nq);
-            frame_fk(m, f, P, R);
+            frame_fk(m, f, l, below, P, R);
             turned = 1;
         }
         if (!turned) break;
@@ -160,8 +167,9 @@ kire_status kire_mmd_bake(const kire_mmd_model *model, const kire_vmd *v, kire_m
     float *wp = malloc((size_t)F * J * 3 * sizeof *wp), *wr = malloc((size_t)F * J * 4 * sizeof *wr);
     ik_chain *chains = malloc((size_t)(model->n_bones ? model->n_bones : 1) * sizeof *chains);
     int *bone = malloc((size_t)(model->n_bones ? model->n_bones : 1) * sizeof *bone), n = 0;
+    uint8_t *below = malloc((size_t)J);
     kire_status st = KIRE_OK;
-    if (!wp || !wr || !chains || !bone) {
+    if (!wp || !wr || !chains || !bone || !below) {
         st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory posing the MMD motion's IK (%d frames)", F);
         goto done;
     }
@@ -169,9 +177,9 @@ kire_status kire_mmd_bake(const kire_mmd_model *model, const kire_vmd *v, kire_m
         if (chain_of(m, model, b, &chains[n])) bone[n++] = b;
     for (int f = 0; f < F && n; f++) {
         float(*P)[3] = (float(*)[3]) & wp[(size_t)f * J * 3], (*R)[4] = (float(*)[4]) & wr[(size_t)f * J * 4];
-        frame_fk(m, f, P, R);
+        frame_fk(m, f, 0, NULL, P, R);
         for (int i = 0; i < n; i++)
-            if (ik_on(v, model->bone[bone[i]].name, (uint32_t)f)) solve_ik(m, &model->bone[bone[i]], &chains[i], f, P, R);
+            if (ik_on(v, model->bone[bone[i]].name, (uint32_t)f)) solve_ik(m, &model->bone[bone[i]], &chains[i], f, below, P, R);
     }
     if ((st = kire_motion_fk(m, wp, wr))) goto done;
     one_root(m, wp, wr);
@@ -180,5 +188,6 @@ done:
     free(wr);
     free(chains);
     free(bone);
+    free(below);
     return st;
 }

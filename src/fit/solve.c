@@ -227,7 +227,10 @@ static v3 facing_point(const clip *c, int i, int labelling, int k)
  * a labelled la. */
 static double facing_move(const clip *c, int a, int la, int b, int lb)
 {
-    static const int points[13] = {0, 11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28};
+    static const int points[13] = {KIRE_LM_NOSE,        KIRE_LM_LEFT_SHOULDER, KIRE_LM_RIGHT_SHOULDER, KIRE_LM_LEFT_ELBOW,
+                                   KIRE_LM_RIGHT_ELBOW, KIRE_LM_LEFT_WRIST,    KIRE_LM_RIGHT_WRIST,    KIRE_LM_LEFT_HIP,
+                                   KIRE_LM_RIGHT_HIP,   KIRE_LM_LEFT_KNEE,     KIRE_LM_RIGHT_KNEE,     KIRE_LM_LEFT_ANKLE,
+                                   KIRE_LM_RIGHT_ANKLE};
     double e = 0;
     for (int t = 0; t < 13; t++) {
         v3 d = sub(facing_point(c, a, la, points[t]), facing_point(c, b, lb, points[t]));

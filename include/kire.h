@@ -566,8 +566,8 @@ typedef struct kire_camera {
  * (px untouched) when p is not in front of the camera, else 1. */
 KIRE_API int kire_camera_project(const kire_camera *c, const float p[3], float px[2]);
 
-/* How many cuts kire_fit_info lists the times of. */
-#define KIRE_FIT_CUTS_LISTED 8
+/* How many cuts kire_fit_info lists the times and shots of. */
+#define KIRE_FIT_CUTS_LISTED 32
 
 /* What the fit found, and the camera it used. */
 typedef struct kire_fit_info {
@@ -588,6 +588,11 @@ typedef struct kire_fit_info {
                                       someone else tracked): the whole-clip solve smooths nothing across them */
     double cut_time[KIRE_FIT_CUTS_LISTED]; /* source times (s) of the first cuts, as many as cuts (at most
                                               KIRE_FIT_CUTS_LISTED) */
+    double shot_shift[KIRE_FIT_CUTS_LISTED][3]; /* how far the shot from each listed cut on was moved in the
+                                              world (m): onto its own floor, and over it to start where the
+                                              shot before it left off; its camera stands that far from
+                                              camera.pos (kire_fit_camera_at). The shots after the last
+                                              listed cut move with it */
     double floor_offset;           /* height of the floor found under the feet, before it was moved to Y = 0 */
     double lean_deg;               /* how far the clip was turned to stand upright on average (degrees) */
     double floor_level_deg;        /* of that turn, how much the floor under the feet gave back as the body's
@@ -595,13 +600,18 @@ typedef struct kire_fit_info {
                                       depth or across the picture) */
 } kire_fit_info;
 
+/* The camera that saw source time t (s) of a fit: info's camera, moved with
+ * the shot t is in (kire_fit_info.shot_shift). */
+KIRE_API void kire_fit_camera_at(const kire_fit_info *info, double t, kire_camera *cam);
+
 /* Fits Kire's skeleton to the landmarks, at a uniform frame rate, into out
  * (release with kire_motion_free). Output frame k is at source time
  * start_time + k / fps, start_time being the first frame's (the video's
  * timeline) or, with trim, the first frame with a person; frames before the
  * first and after the last with a person hold the nearest pose; gaps up to
  * opts.max_gap are bridged, longer ones (and any just before a cut: the person jumped across the
- * picture) hold the pose before them; the whole-clip solve smooths nothing across a cut. opts and info
+ * picture) hold the pose before them; the whole-clip solve smooths nothing across a cut, stands each
+ * shot on its own floor and starts it where the last one left off (kire_fit_camera_at). opts and info
  * may be NULL. KIRE_ERR_NO_PERSON when no frame has
  * a person, KIRE_ERR_ARG for bad options or landmarks without width,
  * height and fps, KIRE_ERR_NOMEM. */

@@ -720,6 +720,29 @@ static void shift_picture(kire_landmarks *lm, int a, int b, float dx)
         for (int k = 0; k < KIRE_POSE_N; k++) lm->image[((size_t)f * KIRE_POSE_N + k) * 5] += dx;
 }
 
+/* The most pixels the fitted hips of frames a..b-1 lie off the picture's, each frame seen by its shot's
+ * camera (kire_fit_camera_at). */
+static double hips_off_picture(const kire_landmarks *lm, const float *w, const kire_fit_info *info, int a, int b)
+{
+    double off = 0;
+    for (int f = a; f < b; f++) {
+        float px[2];
+        kire_camera cam;
+        kire_fit_camera_at(info, f / 30.0, &cam);
+        assert_true(kire_camera_project(&cam, &w[(size_t)f * KIRE_J_COUNT * 3], px));
+        const float *l = &lm->image[((size_t)f * KIRE_POSE_N + KIRE_LM_LEFT_HIP) * 5], *r = &lm->image[((size_t)f * KIRE_POSE_N + KIRE_LM_RIGHT_HIP) * 5];
+        off = fmax(off, hypot(px[0] - 0.5 * (l[0] + r[0]), px[1] - 0.5 * (l[1] + r[1])));
+    }
+    return off;
+}
+
+/* How far the hips move over the floor (m) from frame f - 1 to f. */
+static double hips_step(const float *w, int f)
+{
+    const float *a = &w[(size_t)(f - 1) * KIRE_J_COUNT * 3], *b = &w[(size_t)f * KIRE_J_COUNT * 3];
+    return hypot(b[0] - a[0], b[2] - a[2]);
+}
+
 /* A cut (the picture jumps 250 px, 2.7 torso lengths, at frame 45): two shots, each solved as if alone
  * (nothing smeared across: the first shot's joints as when the clip ends at the cut, but for the floor
  * and bones both shots share), and the hips on the picture on both sides. A jump that comes back
@@ -734,20 +757,17 @@ static void test_fit_solves_shots_apart(void **state)
     kire_motion m, ma;
     kire_fit_info info, ia;
     float *w = fit_joints(&lm, NULL, &m, &info), *wa = fit_joints(&alone, NULL, &ma, &ia);
-    double worst = 0, off = 0;
+    double worst = 0, off = hips_off_picture(&lm, w, &info, 35, 55), step = hips_step(w, 45);
     for (size_t i = 0; i < (size_t)45 * KIRE_J_COUNT; i++) worst = fmax(worst, joint_dist(w, wa, i));
-    for (int f = 35; f < 55; f++) {
-        float px[2];
-        assert_true(kire_camera_project(&info.camera, &w[(size_t)f * KIRE_J_COUNT * 3], px));
-        const float *l = &lm.image[((size_t)f * KIRE_POSE_N + KIRE_LM_LEFT_HIP) * 5], *r = &lm.image[((size_t)f * KIRE_POSE_N + KIRE_LM_RIGHT_HIP) * 5];
-        off = fmax(off, fabs(px[0] - 0.5 * (l[0] + r[0])));
-    }
-    print_message("cut: first shot %.4f m from its solve alone at worst; hips %.1f px off the picture near the cut\n", worst, off);
+    print_message("cut: first shot %.4f m from its solve alone at worst; hips %.1f px off the picture near the cut, "
+                  "%.3f m over the floor at it (the second shot moved %.2f m)\n", worst, off, step, info.shot_shift[0][0]);
     assert_int_equal(info.cuts, 1);
     assert_near(info.cut_time[0], 45 / 30.0, 1e-9);
     assert_int_equal(ia.cuts, 0);
     assert_true(worst < 0.02); /* 0.57 m and 107 px with the shots smoothed as one */
     assert_true(off < 5);
+    assert_true(step < 0.02); /* a person standing: no leap at the cut (1.34 m before shots were continued) */
+    assert_true(fabs(info.shot_shift[0][0]) > 1);
     free(w), free(wa);
     kire_motion_free(&m), kire_motion_free(&ma);
     /* The same jump for three frames only: no cut. */
@@ -757,6 +777,39 @@ static void test_fit_solves_shots_apart(void **state)
     free(w);
     kire_motion_free(&m);
     kire_landmarks_free(&lm), kire_landmarks_free(&alone);
+}
+
+/* A cut to a camera that looks up at the person from further below (the picture 120 px higher, 2.7
+ * torso lengths: someone on a roof, or the next shot filmed from the ground): each shot stands on its
+ * own floor — the feet and hips as high over it on both sides of the cut — and the hips lie on each
+ * shot's picture through its own camera. */
+static void test_fit_stands_each_shot_on_its_floor(void **state)
+{
+    (void)state;
+    kire_landmarks lm;
+    make_in_place(&lm, 90, &g_walk, 0);
+    for (int f = 45; f < 90; f++)
+        for (int k = 0; k < KIRE_POSE_N; k++) lm.image[((size_t)f * KIRE_POSE_N + k) * 5 + 1] -= 250;
+    kire_motion m;
+    kire_fit_info info;
+    float *w = fit_joints(&lm, NULL, &m, &info);
+    double hips[2] = {0, 0}, ankle[2] = {0, 0};
+    for (int f = 0; f < 90; f++) {
+        hips[f >= 45] += w[(size_t)f * KIRE_J_COUNT * 3 + 1] / 45;
+        ankle[f >= 45] += w[((size_t)f * KIRE_J_COUNT + KIRE_J_LFOOT) * 3 + 1] / 45;
+    }
+    double off = fmax(hips_off_picture(&lm, w, &info, 30, 44), hips_off_picture(&lm, w, &info, 46, 60));
+    print_message("shots on their floors: hips %.3f / %.3f m, left ankle %.3f / %.3f m high; the second shot moved "
+                  "%.2f m down; hips %.1f px off the picture\n", hips[0], hips[1], ankle[0], ankle[1], -info.shot_shift[0][1], off);
+    assert_int_equal(info.cuts, 1);
+    assert_true(fabs(hips[1] - hips[0]) < 0.03); /* 1.34 m apart on one floor for the clip */
+    assert_true(fabs(ankle[1] - ankle[0]) < 0.02 && ankle[0] > 0 && ankle[0] < 0.15);
+    assert_true(info.shot_shift[0][1] < -0.5);
+    assert_true(off < 5);
+    assert_true(hips_step(w, 45) < 0.02);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
 }
 
 /* The legs are smoothed harder than the arms (their landmarks tremble
@@ -1291,6 +1344,7 @@ int main(void)
         cmocka_unit_test(test_fit_gaps_and_no_person),
         cmocka_unit_test(test_fit_holds_long_gaps),
         cmocka_unit_test(test_fit_solves_shots_apart),
+        cmocka_unit_test(test_fit_stands_each_shot_on_its_floor),
         cmocka_unit_test(test_fit_repairs_swaps_and_flips),
         cmocka_unit_test(test_fit_relabels_lost_legs),
         cmocka_unit_test(test_fit_puts_back_legs_exchanged_front_to_back),

@@ -573,7 +573,7 @@ static int cmd_convert(int argc, char **argv)
                         "hips travelled %.2f m, reprojection %.1f px, %.1f s -> %s\n",
                 (long long)sum.track.frames, (long long)sum.track.frames_with_person, sum.fit.first_frame,
                 sum.fit.last_frame, sum.out_frames, sum.fps, sum.fit.root_travel, sum.reproj_px, sum.seconds, o.output);
-        char held[128] = "", cuts[320] = ""; /* only when a gap was too long to bridge, or the person jumped */
+        char held[128] = "", cuts[400] = ""; /* only when a gap was too long to bridge, or the person jumped */
         if (sum.fit.held_frames)
             snprintf(held, sizeof held, ", %d held (a gap longer than %g s%s)", sum.fit.held_frames, o.conv.fit.max_gap,
                      sum.fit.cuts ? ", or before a cut" : "");
@@ -582,7 +582,8 @@ static int cmd_convert(int argc, char **argv)
             for (int k = 0, len = 0; k < sum.fit.cuts && k < KIRE_FIT_CUTS_LISTED && len < (int)sizeof at - 16; k++)
                 len += snprintf(at + len, sizeof at - len, "%s%.2f", k ? ", " : "", sum.fit.cut_time[k]);
             snprintf(cuts, sizeof cuts, ", %d cut%s where the person jumped across the picture (a cut in the video, or "
-                     "someone else tracked) at %s%s s: nothing smoothed across", sum.fit.cuts, sum.fit.cuts > 1 ? "s" : "", at,
+                     "someone else tracked) at %s%s s: nothing smoothed across, each shot on its own floor from where the "
+                     "last left off", sum.fit.cuts, sum.fit.cuts > 1 ? "s" : "", at,
                      sum.fit.cuts > KIRE_FIT_CUTS_LISTED ? ", …" : "");
         }
         char roll[48] = ""; /* only when the camera is rolled */

@@ -32,15 +32,17 @@ void kire_draw_skeleton(kire_image *img, const kire_motion *m, const float *wp, 
     const int J = m->skel.n_joints;
     static const uint8_t left[3] = {255, 140, 0}, right[3] = {0, 170, 255}, mid_c[3] = {240, 240, 240};
     float scale = (float)(img->height / 240.0);
+    kire_camera cam;
+    kire_fit_camera_at(fit, fit->start_time + k * m->frame_time, &cam);
     for (int j = 0; j < J; j++) {
         int p = m->skel.parent[j];
         const char *nm = m->skel.name[j];
         const uint8_t *c = strstr(nm, "Left") ? left : strstr(nm, "Right") ? right : mid_c;
         float a[2], b[2];
-        if (!kire_camera_project(&fit->camera, &wp[((size_t)k * J + j) * 3], b)) continue; /* behind the camera */
-        if (p >= 0 && kire_camera_project(&fit->camera, &wp[((size_t)k * J + p) * 3], a))
+        if (!kire_camera_project(&cam, &wp[((size_t)k * J + j) * 3], b)) continue; /* behind the camera */
+        if (p >= 0 && kire_camera_project(&cam, &wp[((size_t)k * J + p) * 3], a))
             kire_draw_line(img, a[0], a[1], b[0], b[1], 2.5f * scale, c);
-        if (m->skel.has_end[j] && kire_camera_project(&fit->camera, &ep[((size_t)k * J + j) * 3], a))
+        if (m->skel.has_end[j] && kire_camera_project(&cam, &ep[((size_t)k * J + j) * 3], a))
             kire_draw_line(img, b[0], b[1], a[0], a[1], 2.0f * scale, c);
         kire_draw_disc(img, b[0], b[1], 3.0f * scale, c);
     }
@@ -134,13 +136,15 @@ static kire_status reprojection_error(const kire_motion *m, const kire_landmarks
         double t = fit->start_time + k * m->frame_time;
         while (f + 1 < lm->n_frames && fabs(lm->time[f + 1] - t) <= fabs(lm->time[f] - t)) f++;
         if (!lm->present[f] || fabs(lm->time[f] - t) > 0.5 * m->frame_time + 1e-6) continue;
+        kire_camera cam;
+        kire_fit_camera_at(fit, t, &cam);
         for (int g = 0; g < 2; g++) { /* arms, legs */
             double e[2] = {0, 0};     /* labelled, swapped */
             int used = 0;
             for (int p = 3 * g; p < 3 * g + 3; p++) {
                 float px[2][2];
-                if (!kire_camera_project(&fit->camera, &wp[((size_t)k * J + sides[p][0][1]) * 3], px[0]) ||
-                    !kire_camera_project(&fit->camera, &wp[((size_t)k * J + sides[p][1][1]) * 3], px[1]))
+                if (!kire_camera_project(&cam, &wp[((size_t)k * J + sides[p][0][1]) * 3], px[0]) ||
+                    !kire_camera_project(&cam, &wp[((size_t)k * J + sides[p][1][1]) * 3], px[1]))
                     continue;
                 for (int s = 0; s < 2; s++)
                     for (int side = 0; side < 2; side++) {

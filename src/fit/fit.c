@@ -490,6 +490,14 @@ static void place_origin(kire_motion *out, const kire_fit_opts *o, double floor_
     fi->root_travel = travel;
 }
 
+void kire_fit_camera_at(const kire_fit_info *fi, double t, kire_camera *cam)
+{
+    *cam = fi->camera;
+    int k = 0, listed = fi->cuts < KIRE_FIT_CUTS_LISTED ? fi->cuts : KIRE_FIT_CUTS_LISTED;
+    while (k < listed && fi->cut_time[k] <= t + 1e-6) k++;
+    for (int a = 0; k > 0 && a < 3; a++) cam->pos[a] += fi->shot_shift[k - 1][a];
+}
+
 kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts, kire_motion *out,
                             kire_fit_info *info, kire_error *err)
 {

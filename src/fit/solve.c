@@ -29,10 +29,13 @@
  *     (or across the picture), the floor under the footprints levels the
  *     hips' path and gives the camera's true pitch (or roll): the part of
  *     the turn that was BlazePose's lean;
- *  5. the floor from the feet's lowest points; heel and toe contacts with
- *     hysteresis; planted feet locked where they stand and on the floor,
- *     the correction eased in and out and smoothed (no jolt where a lock
- *     starts or ends); no foot below the floor.
+ *  5. the floor from the feet's lowest points, each shot on its own (a cut
+ *     can move the camera, or find someone else on higher ground); heel and
+ *     toe contacts with hysteresis, none across a cut; planted feet locked
+ *     where they stand and on the floor, the correction eased in and out
+ *     and smoothed (no jolt where a lock starts or ends); no foot below the
+ *     floor; each shot moved over the floor to go on from where the one
+ *     before it left off (the camera of each in kire_fit_info.shot_shift).
  */
 #include "fit_internal.h"
 #include "smooth.h"
@@ -96,6 +99,11 @@ static int is_shoulder(int k)
  * this, s): the foot leaves one footprint and reaches the next over its whole swing, not in three
  * frames (contact_correction). */
 #define LOCK_EASE_MAX_S 0.5
+/* A shot (between cuts) with at least this much of the person (s) stands on a floor of its own
+ * (shots_on_floor): a cut can move the camera, or the tracker find someone else standing higher, and
+ * one floor for the clip held a shot's feet in the air or under the ground (the sports2d clip: a man
+ * on a roof for 5.6 s, then people walking below him; his hips 2.5 m over their floor). */
+#define SHOT_FLOOR_S 0.5
 /* BlazePose can take a person's front for their back: every label swaps and, where it took the
  * picture's depth the wrong way round too, the body is mirrored front to back (relabel_facing).
  * What a relabelled frame costs and a change between labellings (m^2, against the summed squared
@@ -143,6 +151,8 @@ typedef struct clip {
     float *vis;            /* [n][33] visibility */
     double focal, cx, cy;  /* pinhole camera (px) */
     v3 cam;                /* camera centre in the world axes (once converted to them) */
+    const double *shot_floor; /* NULL, or [n] each frame's shot's floor over the first shot's (m; footprints) */
+    v3 *shift;             /* NULL (no cuts), or [n] how far each frame's shot was moved in the world (m) */
 } clip;
 
 static void swap_labels(clip *c, int i, int group)
@@ -809,21 +819,21 @@ done:
     free(heading);
 }
 
-/* A low percentile of each frame's lowest of two points (Y). */
-static double low_percentile(const clip *c, int a, int b, double *buf)
+/* A low percentile of each frame's lowest of two points (Y), over frames from..to-1. */
+static double low_percentile(const clip *c, int from, int to, int a, int b, double *buf)
 {
     int m = 0;
-    for (int i = 0; i < c->n; i++)
+    for (int i = from; i < to; i++)
         if (c->present[i]) buf[m++] = fmin(c->P[i * N33 + a].y, c->P[i * N33 + b].y);
     if (!m) return 0;
     qsort(buf, (size_t)m, sizeof *buf, cmpd);
     return buf[(m * 15) / 100];
 }
 
-/* The floor's height (Y) under the heels. */
-static double floor_height(const clip *c, double *buf)
+/* The floor's height (Y) under the heels of frames from..to-1. */
+static double floor_height(const clip *c, int from, int to, double *buf)
 {
-    return low_percentile(c, KIRE_LM_LEFT_HEEL, KIRE_LM_RIGHT_HEEL, buf) - KIRE_HEEL_ABOVE_SOLE;
+    return low_percentile(c, from, to, KIRE_LM_LEFT_HEEL, KIRE_LM_RIGHT_HEEL, buf) - KIRE_HEEL_ABOVE_SOLE;
 }
 
 /* The floor (Y) under the heels. BlazePose puts the toe tips of a flat,
@@ -831,7 +841,8 @@ static double floor_height(const clip *c, double *buf)
  * that clip-wide offset (at most 10 cm) so a planted foot lies flat. */
 static double find_floor(clip *c, double *buf)
 {
-    double heel = low_percentile(c, KIRE_LM_LEFT_HEEL, KIRE_LM_RIGHT_HEEL, buf), toe = low_percentile(c, KIRE_LM_LEFT_FOOT_INDEX, KIRE_LM_RIGHT_FOOT_INDEX, buf);
+    double heel = low_percentile(c, 0, c->n, KIRE_LM_LEFT_HEEL, KIRE_LM_RIGHT_HEEL, buf);
+    double toe = low_percentile(c, 0, c->n, KIRE_LM_LEFT_FOOT_INDEX, KIRE_LM_RIGHT_FOOT_INDEX, buf);
     double lift = fmin(fmax(heel - toe, 0), 0.10);
     for (int i = 0; i < c->n; i++) {
         c->P[i * N33 + KIRE_LM_LEFT_FOOT_INDEX].y += lift;
@@ -839,6 +850,70 @@ static double find_floor(clip *c, double *buf)
     }
     return heel - KIRE_HEEL_ABOVE_SOLE;
 }
+
+/* The frame after the last of the shot that starts at frame a: the next cut, or n. */
+static int shot_end(const clip *c, int a)
+{
+    int b = a + 1;
+    while (b < c->n && !c->cut[b]) b++;
+    return b;
+}
+
+/* Each frame's shot's floor (floor_height over the shot) less the first shot's, in h[n]: 0 for a
+ * shot with less than SHOT_FLOOR_S of the person, and for the shots after the KIRE_FIT_CUTS_LISTED-th
+ * cut the last listed one's (their camera is that one's: kire_fit_camera_at). Returns the first
+ * shot's floor (the clip's, where the first shot is short). */
+static double shot_floors(const clip *c, double *h, double *buf)
+{
+    double first = floor_height(c, 0, c->n, buf), y = 0;
+    for (int a = 0, s = 0; a < c->n; s++) {
+        int b = shot_end(c, a), m = 0;
+        for (int i = a; i < b; i++) m += c->present[i] != 0;
+        if (s <= KIRE_FIT_CUTS_LISTED) y = m >= SHOT_FLOOR_S * c->fps ? floor_height(c, a, b, buf) : NAN;
+        if (s == 0 && !isnan(y)) first = y;
+        for (int i = a; i < b; i++) h[i] = y;
+        a = b;
+    }
+    for (int i = 0; i < c->n; i++) h[i] = isnan(h[i]) ? 0 : h[i] - first;
+    return first;
+}
+
+/* Stage 5a: every shot on its own floor at Y = 0 (shot_floors; the points, the camera with the first
+ * shot's, c->shift with the others'); returns how far the first shot went down (m). */
+static double shots_on_floor(clip *c, double *h, double *buf)
+{
+    double dy = shot_floors(c, h, buf);
+    for (int i = 0; i < c->n; i++) {
+        for (int k = 0; k < N33; k++) c->P[i * N33 + k].y -= dy + h[i];
+        if (c->shift) c->shift[i].y -= h[i];
+    }
+    c->cam.y -= dy;
+    return dy;
+}
+
+/* Stage 5c: each shot moved over the floor to start where the shot before it left off (the hips at
+ * the cut against the last frame with the person before it), so the character does not leap at a cut:
+ * the positions on either side of a cut were seen by two cameras, or are two people. The shots after
+ * the KIRE_FIT_CUTS_LISTED-th cut move with it. */
+static void shots_continue(clip *c)
+{
+    for (int a = 1, s = 1; a < c->n; a++) {
+        if (!c->cut[a]) continue;
+        int prev = a - 1, b = shot_end(c, a);
+        while (prev > 0 && !c->present[prev]) prev--;
+        v3 d = sub(mid(c->P[prev * N33 + KIRE_LM_LEFT_HIP], c->P[prev * N33 + KIRE_LM_RIGHT_HIP]),
+                   mid(c->P[a * N33 + KIRE_LM_LEFT_HIP], c->P[a * N33 + KIRE_LM_RIGHT_HIP]));
+        if (s++ > KIRE_FIT_CUTS_LISTED) d = sub(c->shift[prev], c->shift[a]);
+        d.y = 0;
+        for (int i = a; i < b; i++) {
+            for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(c->P[i * N33 + k], d);
+            c->shift[i] = add(c->shift[i], d);
+        }
+    }
+}
+
+/* The camera's centre for frame i (world): the clip's, moved with the frame's shot. */
+static v3 camera_of(const clip *c, int i) { return c->shift ? add(c->cam, c->shift[i]) : c->cam; }
 
 /* Speed of point k in the image, in body heights per second: a planted
  * foot stands still in the picture whatever the depth estimate says.
@@ -892,7 +967,7 @@ static double swing_speed(const double *vimg, int n, int i)
  * however slowly: a foot swung toward the camera barely moves in the
  * picture and BlazePose's depth barely sees the stride, but the planted
  * foot stands stiller. Gaps between runs under CONTACT_GAP_S are closed
- * (kire_fit_close_contact_gaps). */
+ * (kire_fit_close_contact_gaps); no run crosses a cut. */
 static void detect_contact(const clip *c, int k, double floor_y, const double *vimg, const double *other, uint8_t *on)
 {
     /* Heights in m over the floor, world speeds in m/s, image speeds in body heights per second;
@@ -905,11 +980,14 @@ static void detect_contact(const clip *c, int k, double floor_y, const double *v
         double v = b > a ? hypot(d.x, d.z) * c->fps / (b - a) : 0, h = p.y - floor_y;
         double vs = swing_speed(vimg, c->n, i);
         int faster = vs > SWING_RATIO * other[i];
+        if (c->cut[i]) state = 0; /* a new shot: a new footprint */
         if (state) state = !(h > h_off || (v > v_off && (vimg[i] > vi_off || (faster && vs > SWING_OFF))));
         else state = h < h_on && (v < v_on || (vimg[i] < vi_on && !(faster && vs > SWING_ON)));
         on[i] = (uint8_t)state;
     }
     kire_fit_close_contact_gaps(on, c->n, c->fps);
+    for (int i = 1; i < c->n; i++)
+        if (c->cut[i]) on[i - 1] = 0;
     for (int i = 0; i < c->n;) {
         if (!on[i]) { i++; continue; }
         int j = i;
@@ -935,13 +1013,17 @@ static double clamp01(double x) { return x < 0 ? 0 : (x > 1 ? 1 : x); }
 /* Frames over which a lock eases in or out, from frame `from` (the first
  * let-go frame) going `dir` (-1: back, before a run; +1: on, after it):
  * half the gap to the point's next run that way, at least `ramp` and at
- * most LOCK_EASE_MAX_S (or that where no run follows). */
+ * most LOCK_EASE_MAX_S (or that where no run follows), and never past a
+ * cut. */
 static int ease_frames(const clip *c, const uint8_t *on, int from, int dir, int ramp)
 {
     int most = (int)lround(LOCK_EASE_MAX_S * c->fps), g = 0, f = from;
     while (f >= 0 && f < c->n && !on[f]) f += dir, g++;
     int len = f >= 0 && f < c->n ? g / 2 : most; /* no run that way: the longest */
-    return len < ramp ? ramp : len > most ? most : len;
+    len = len < ramp ? ramp : len > most ? most : len;
+    for (int r = 0; r < len; r++) /* not into another shot */
+        if (dir > 0 ? from + r < c->n && c->cut[from + r] : from - r + 1 < c->n && from - r + 1 > 0 && c->cut[from - r + 1]) return r;
+    return len;
 }
 
 /* Correction that locks point k where on[] (anchor: its mean position over
@@ -1009,8 +1091,8 @@ static void shift_frames(clip *c, const v3 *r)
  * over the feet in contact and smoothed (1 Hz), move the whole body along
  * the camera's ray through the hips (so it stays where the video shows
  * it, only nearer or farther): the pose relative to the hips is kept and
- * the root's depth takes up the skating. cam: the camera centre (world). */
-static void root_from_contacts(clip *c, const v3 *back, const double *weight, v3 cam, double *buf)
+ * the root's depth takes up the skating. */
+static void root_from_contacts(clip *c, const v3 *back, const double *weight, double *buf)
 {
     int n = c->n;
     double *y[3] = {buf, buf + n, buf + 2 * (size_t)n}, *x[3] = {buf + 3 * (size_t)n, buf + 4 * (size_t)n, buf + 5 * (size_t)n};
@@ -1027,7 +1109,7 @@ static void root_from_contacts(clip *c, const v3 *back, const double *weight, v3
     kire_smooth_robust((const double *const *)y, 3, w, lambda, n, 0, 0, 0, x, work);
     v3 *r = (v3 *)(buf + 13 * (size_t)n); /* 3n doubles */
     for (int i = 0; i < n; i++) {
-        v3 ray = unit(sub(mid(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]), cam));
+        v3 ray = unit(sub(mid(c->P[i * N33 + KIRE_LM_LEFT_HIP], c->P[i * N33 + KIRE_LM_RIGHT_HIP]), camera_of(c, i)));
         r[i] = mul(ray, dot(V(x[0][i], x[1][i], x[2][i]), ray));
     }
     shift_frames(c, r);
@@ -1055,21 +1137,24 @@ static int fit_floor_line(const v3 *q, const double *w, int m, int axis, double 
 
 /* Where the feet stood (world): in each half second, the lowest heel of
  * either foot, which is on the floor unless the person is in the air (the
- * floor line's robust weights take those); returns the count. */
+ * floor line's robust weights take those), its height over its shot's
+ * floor (c->shot_floor); returns the count. */
 static int footprints(const clip *c, v3 *q, double *w, int max)
 {
     int m = 0, win = (int)lround(0.5 * c->fps);
     if (win < 2) win = 2;
     for (int i0 = 0; i0 < c->n && m < max; i0 += win) {
         int best = -1;
+        double lo = 0;
         for (int i = i0; i < i0 + win && i < c->n; i++) {
             if (!c->present[i]) continue;
             for (int side = 0; side < 2; side++) {
                 int k = i * N33 + (side ? KIRE_LM_RIGHT_HEEL : KIRE_LM_LEFT_HEEL);
-                if (best < 0 || c->P[k].y < c->P[best].y) best = k;
+                double y = c->P[k].y - (c->shot_floor ? c->shot_floor[i] : 0);
+                if (best < 0 || y < lo) best = k, lo = y;
             }
         }
-        if (best >= 0) q[m] = c->P[best], w[m++] = 1;
+        if (best >= 0) q[m] = c->P[best], q[m].y = lo, w[m++] = 1;
     }
     return m;
 }
@@ -1225,7 +1310,7 @@ static int plant_feet(clip *c, double leg_hz, double *buf)
             foot_correction(c, side, on + 2 * side * n, on + (2 * side + 1) * n, ramp, back + side * n, front + side * n,
                             weight + side * n, tmp, wtmp);
         if (pass == 0) {
-            root_from_contacts(c, back, weight, c->cam, buf);
+            root_from_contacts(c, back, weight, buf);
             continue;
         }
         settle_correction(c, back, weight, leg_hz, buf);
@@ -1276,13 +1361,16 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
                                   kire_error *err)
 {
     int n = last - first + 1;
-    clip c = {n, lm->fps > 0 ? lm->fps : 30, lm->present + first, cut, T, NULL, NULL, cam->focal, cam->cx, cam->cy, {0, 0, 0}};
+    clip c = {n, lm->fps > 0 ? lm->fps : 30, lm->present + first, cut, T, NULL, NULL, cam->focal, cam->cx, cam->cy, {0, 0, 0}, NULL, NULL};
+    int cuts = 0;
+    for (int i = 0; i < n; i++) cuts += cut[i] != 0;
     c.px = malloc((size_t)n * N33 * sizeof *c.px);
     c.vis = malloc((size_t)n * N33 * sizeof *c.vis);
-    double *buf = malloc((size_t)(n > 64 ? n : 64) * 16 * sizeof *buf);
+    double *buf = malloc((size_t)(n > 64 ? n : 64) * 16 * sizeof *buf), *shot_h = malloc((size_t)n * sizeof *shot_h);
     v3 *root = malloc((size_t)n * sizeof *root);
-    if (!c.px || !c.vis || !buf || !root) {
-        free(c.px), free(c.vis), free(buf), free(root);
+    c.shift = cuts ? calloc((size_t)n, sizeof *c.shift) : NULL;
+    if (!c.px || !c.vis || !buf || !shot_h || !root || (cuts && !c.shift)) {
+        free(c.px), free(c.vis), free(buf), free(shot_h), free(root), free(c.shift);
         return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory solving the clip (%d frames)", n);
     }
     /* Stage 1: camera-frame points. */
@@ -1315,14 +1403,15 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     double floor_y = find_floor(&c, buf);
     for (size_t i = 0; i < (size_t)n * N33; i++) T[i].y -= floor_y;
     c.cam = V(0, -floor_y, 0);
-    if (o->upright && (fi->floor_level_deg = level_floor(&c, &R)) > 0) {
-        double dy = floor_height(&c, buf);
-        for (size_t i = 0; i < (size_t)n * N33; i++) T[i].y -= dy;
-        c.cam.y -= dy, floor_y += dy;
-    }
+    if (cuts) shot_floors(&c, shot_h, buf), c.shot_floor = shot_h;
+    if (o->upright) fi->floor_level_deg = level_floor(&c, &R);
+    floor_y += shots_on_floor(&c, shot_h, buf);
     memcpy(fi->camera.R, R.m, sizeof R.m);
     fi->contact_frames = o->contacts ? plant_feet(&c, LEG_MAX_SHARE * o->smooth_max_hz, buf) : 0;
+    if (cuts) shots_continue(&c);
+    for (int i = 1, k = 0; cuts && i < n && k < KIRE_FIT_CUTS_LISTED; i++)
+        if (cut[i]) fi->shot_shift[k][0] = c.shift[i].x, fi->shot_shift[k][1] = c.shift[i].y, fi->shot_shift[k++][2] = c.shift[i].z;
     fi->floor_offset = floor_y;
-    free(c.px), free(c.vis), free(buf), free(root);
+    free(c.px), free(c.vis), free(buf), free(shot_h), free(root), free(c.shift);
     return KIRE_OK;
 }

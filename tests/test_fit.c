@@ -810,6 +810,18 @@ static void test_fit_stands_each_shot_on_its_floor(void **state)
     free(w);
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
+    /* More cuts than kire_fit_info lists (the picture jumping back and forth every 0.4 s): the shots
+     * after the last listed one move with it, so every frame still lies on its camera's picture. */
+    make_in_place(&lm, 480, &g_walk, 0);
+    for (int f = 12; f < 480; f += 24) shift_picture(&lm, f, f + 12 < 480 ? f + 12 : 480, 250);
+    w = fit_joints(&lm, NULL, &m, &info);
+    off = hips_off_picture(&lm, w, &info, 0, 480);
+    print_message("%d cuts: hips %.1f px off the picture at most\n", info.cuts, off);
+    assert_true(info.cuts > KIRE_FIT_CUTS_LISTED);
+    assert_true(off < 5);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
 }
 
 /* The legs are smoothed harder than the arms (their landmarks tremble

@@ -588,11 +588,13 @@ typedef struct kire_fit_info {
                                       someone else tracked): the whole-clip solve smooths nothing across them */
     double cut_time[KIRE_FIT_CUTS_LISTED]; /* source times (s) of the first cuts, as many as cuts (at most
                                               KIRE_FIT_CUTS_LISTED) */
-    double shot_shift[KIRE_FIT_CUTS_LISTED][3]; /* how far the shot from each listed cut on was moved in the
-                                              world (m): onto its own floor, and over it to start where the
-                                              shot before it left off; its camera stands that far from
-                                              camera.pos (kire_fit_camera_at). The shots after the last
-                                              listed cut move with it */
+    double shot_turn_deg[KIRE_FIT_CUTS_LISTED]; /* how far the shot from each listed cut on was turned about
+                                              the vertical (degrees, about +Y through the origin) to face as
+                                              the shot before it left off, */
+    double shot_shift[KIRE_FIT_CUTS_LISTED][3]; /* then moved (m): onto its own floor, and over it to start
+                                              where the shot before it left off. Its camera is camera so
+                                              turned and moved (kire_fit_camera_at). The shots after the
+                                              last listed cut move with it */
     double floor_offset;           /* height of the floor found under the feet, before it was moved to Y = 0 */
     double lean_deg;               /* how far the clip was turned to stand upright on average (degrees) */
     double floor_level_deg;        /* of that turn, how much the floor under the feet gave back as the body's
@@ -600,8 +602,8 @@ typedef struct kire_fit_info {
                                       depth or across the picture) */
 } kire_fit_info;
 
-/* The camera that saw source time t (s) of a fit: info's camera, moved with
- * the shot t is in (kire_fit_info.shot_shift). */
+/* The camera that saw source time t (s) of a fit: info's camera, turned and
+ * moved with the shot t is in (kire_fit_info.shot_turn_deg, .shot_shift). */
 KIRE_API void kire_fit_camera_at(const kire_fit_info *info, double t, kire_camera *cam);
 
 /* Fits Kire's skeleton to the landmarks, at a uniform frame rate, into out
@@ -611,7 +613,7 @@ KIRE_API void kire_fit_camera_at(const kire_fit_info *info, double t, kire_camer
  * first and after the last with a person hold the nearest pose; gaps up to
  * opts.max_gap are bridged, longer ones (and any just before a cut: the person jumped across the
  * picture) hold the pose before them; the whole-clip solve smooths nothing across a cut, stands each
- * shot on its own floor and starts it where the last one left off (kire_fit_camera_at). opts and info
+ * shot on its own floor and starts it where and as the last one left off (kire_fit_camera_at). opts and info
  * may be NULL. KIRE_ERR_NO_PERSON when no frame has
  * a person, KIRE_ERR_ARG for bad options or landmarks without width,
  * height and fps, KIRE_ERR_NOMEM. */

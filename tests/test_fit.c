@@ -779,6 +779,45 @@ static void test_fit_solves_shots_apart(void **state)
     kire_landmarks_free(&lm), kire_landmarks_free(&alone);
 }
 
+/* The heading (degrees about Y) of the fitted hips' left-to-right line at frame f. */
+static double hips_heading_deg(const float *w, int f)
+{
+    const float *l = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LUPLEG) * 3], *r = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_RUPLEG) * 3];
+    return atan2(-(l[2] - r[2]), l[0] - r[0]) * 180 / M_PI;
+}
+
+/* A cut to a camera 40 degrees round the person (their world landmarks turned by that, the picture
+ * moved): the second shot is turned back, so the body faces on as it faced before the cut instead of
+ * spinning 40 degrees in a frame, and its hips still lie on its picture through its own camera. */
+static void test_fit_turns_a_shot_to_face_on(void **state)
+{
+    (void)state;
+    kire_landmarks lm;
+    make_in_place(&lm, 90, &g_walk, 0);
+    shift_picture(&lm, 45, 90, 250);
+    double a = 40 * M_PI / 180;
+    for (size_t i = (size_t)45 * KIRE_POSE_N; i < (size_t)90 * KIRE_POSE_N; i++) {
+        float *p = &lm.world[i * 3], x = p[0], z = p[2];
+        p[0] = (float)(cos(a) * x + sin(a) * z), p[2] = (float)(-sin(a) * x + cos(a) * z);
+    }
+    kire_motion m;
+    kire_fit_info info;
+    float *w = fit_joints(&lm, NULL, &m, &info);
+    double before = 0, after = 0;
+    for (int f = 0; f < 5; f++) before += hips_heading_deg(w, 40 + f) / 5, after += hips_heading_deg(w, 45 + f) / 5;
+    double off = fmax(hips_off_picture(&lm, w, &info, 30, 44), hips_off_picture(&lm, w, &info, 45, 60));
+    print_message("a shot seen from 40 deg round: hips heading %.1f -> %.1f deg at the cut, the shot turned %.1f deg; "
+                  "hips %.1f px off the picture\n", before, after, info.shot_turn_deg[0], off);
+    assert_int_equal(info.cuts, 1);
+    assert_true(fabs(after - before) < 5);
+    assert_true(fabs(fabs(info.shot_turn_deg[0]) - 40) < 8);
+    assert_true(off < 5);
+    assert_true(hips_step(w, 45) < 0.02);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+}
+
 /* A cut to a camera that looks up at the person from further below (the picture 120 px higher, 2.7
  * torso lengths: someone on a roof, or the next shot filmed from the ground): each shot stands on its
  * own floor — the feet and hips as high over it on both sides of the cut — and the hips lie on each
@@ -1357,6 +1396,7 @@ int main(void)
         cmocka_unit_test(test_fit_holds_long_gaps),
         cmocka_unit_test(test_fit_solves_shots_apart),
         cmocka_unit_test(test_fit_stands_each_shot_on_its_floor),
+        cmocka_unit_test(test_fit_turns_a_shot_to_face_on),
         cmocka_unit_test(test_fit_repairs_swaps_and_flips),
         cmocka_unit_test(test_fit_relabels_lost_legs),
         cmocka_unit_test(test_fit_puts_back_legs_exchanged_front_to_back),

@@ -582,8 +582,8 @@ static int cmd_convert(int argc, char **argv)
             for (int k = 0, len = 0; k < sum.fit.cuts && k < KIRE_FIT_CUTS_LISTED && len < (int)sizeof at - 16; k++)
                 len += snprintf(at + len, sizeof at - len, "%s%.2f", k ? ", " : "", sum.fit.cut_time[k]);
             snprintf(cuts, sizeof cuts, ", %d cut%s where the person jumped across the picture (a cut in the video, or "
-                     "someone else tracked) at %s%s s: nothing smoothed across, each shot on its own floor from where the "
-                     "last left off", sum.fit.cuts, sum.fit.cuts > 1 ? "s" : "", at,
+                     "someone else tracked) at %s%s s: nothing smoothed across, each shot on its own floor, going on from "
+                     "where and as the last left off", sum.fit.cuts, sum.fit.cuts > 1 ? "s" : "", at,
                      sum.fit.cuts > KIRE_FIT_CUTS_LISTED ? ", …" : "");
         }
         char roll[48] = ""; /* only when the camera is rolled */

@@ -464,6 +464,13 @@ static kire_status ankle_floor(const kire_motion *m, const bones *b, double *flo
     return KIRE_OK;
 }
 
+/* p (3 doubles) turned about +Y by th radians (as the whole-clip solve turns a shot). */
+static void turn_y3(double p[3], double th)
+{
+    double x = p[0], z = p[2];
+    p[0] = cos(th) * x + sin(th) * z, p[2] = -sin(th) * x + cos(th) * z;
+}
+
 /* World origin on the floor under the first frame's hips; travel; the camera's place. */
 static void place_origin(kire_motion *out, const kire_fit_opts *o, double floor_y, double cam_y, kire_fit_info *fi)
 {
@@ -487,6 +494,11 @@ static void place_origin(kire_motion *out, const kire_fit_opts *o, double floor_
     fi->camera.pos[0] = -x0;
     fi->camera.pos[1] = cam_y - floor_y;
     fi->camera.pos[2] = -z0;
+    for (int k = 0; k < fi->cuts && k < KIRE_FIT_CUTS_LISTED; k++) { /* each shot's move, from the new origin */
+        double org[3] = {x0, 0, z0};
+        turn_y3(org, fi->shot_turn_deg[k] * M_PI / 180);
+        fi->shot_shift[k][0] += org[0] - x0, fi->shot_shift[k][2] += org[2] - z0;
+    }
     fi->root_travel = travel;
 }
 
@@ -495,7 +507,14 @@ void kire_fit_camera_at(const kire_fit_info *fi, double t, kire_camera *cam)
     *cam = fi->camera;
     int k = 0, listed = fi->cuts < KIRE_FIT_CUTS_LISTED ? fi->cuts : KIRE_FIT_CUTS_LISTED;
     while (k < listed && fi->cut_time[k] <= t + 1e-6) k++;
-    for (int a = 0; k > 0 && a < 3; a++) cam->pos[a] += fi->shot_shift[k - 1][a];
+    if (!k) return;
+    double th = fi->shot_turn_deg[k - 1] * M_PI / 180;
+    turn_y3(cam->pos, th);
+    for (int a = 0; a < 3; a++) cam->pos[a] += fi->shot_shift[k - 1][a];
+    for (int r = 0; r < 3; r++) { /* R turned back: q = R turn(-th) (p - pos) */
+        double x = fi->camera.R[r][0], z = fi->camera.R[r][2];
+        cam->R[r][0] = cos(th) * x + sin(th) * z, cam->R[r][2] = -sin(th) * x + cos(th) * z;
+    }
 }
 
 kire_status kire_fit_motion(const kire_landmarks *lm, const kire_fit_opts *opts, kire_motion *out,

@@ -34,8 +34,9 @@
  *     toe contacts with hysteresis, none across a cut; planted feet locked
  *     where they stand and on the floor, the correction eased in and out
  *     and smoothed (no jolt where a lock starts or ends); no foot below the
- *     floor; each shot moved over the floor to go on from where the one
- *     before it left off (the camera of each in kire_fit_info.shot_shift).
+ *     floor; each shot turned and moved over the floor to go on from where
+ *     and as the one before it left off (the camera of each in
+ *     kire_fit_info.shot_turn_deg and .shot_shift).
  */
 #include "fit_internal.h"
 #include "smooth.h"
@@ -104,6 +105,8 @@ static int is_shoulder(int k)
  * one floor for the clip held a shot's feet in the air or under the ground (the sports2d clip: a man
  * on a roof for 5.6 s, then people walking below him; his hips 2.5 m over their floor). */
 #define SHOT_FLOOR_S 0.5
+/* Frames either side of a cut whose body heading is matched across it (shots_go_on). */
+#define SHOT_HEADING_FRAMES 3
 /* BlazePose can take a person's front for their back: every label swaps and, where it took the
  * picture's depth the wrong way round too, the body is mirrored front to back (relabel_facing).
  * What a relabelled frame costs and a change between labellings (m^2, against the summed squared
@@ -152,7 +155,8 @@ typedef struct clip {
     double focal, cx, cy;  /* pinhole camera (px) */
     v3 cam;                /* camera centre in the world axes (once converted to them) */
     const double *shot_floor; /* NULL, or [n] each frame's shot's floor over the first shot's (m; footprints) */
-    v3 *shift;             /* NULL (no cuts), or [n] how far each frame's shot was moved in the world (m) */
+    v3 *shift;             /* NULL (no cuts), or [n] how far each frame's shot was moved in the world (m), */
+    double *turn;          /* after turning it about the vertical by this (radians; turn_y) */
 } clip;
 
 static void swap_labels(clip *c, int i, int group)
@@ -891,29 +895,56 @@ static double shots_on_floor(clip *c, double *h, double *buf)
     return dy;
 }
 
-/* Stage 5c: each shot moved over the floor to start where the shot before it left off (the hips at
- * the cut against the last frame with the person before it), so the character does not leap at a cut:
- * the positions on either side of a cut were seen by two cameras, or are two people. The shots after
- * the KIRE_FIT_CUTS_LISTED-th cut move with it. */
-static void shots_continue(clip *c)
+/* p turned about the vertical (Y) by th radians: the heading of shot_heading grows by th. */
+static v3 turn_y(v3 p, double th) { return V(cos(th) * p.x + sin(th) * p.z, p.y, -sin(th) * p.x + cos(th) * p.z); }
+
+/* The heading (radians about Y) of the body's left-to-right line (hips' and shoulders' together, over
+ * the floor) over up to SHOT_HEADING_FRAMES frames with the person from frame i going dir (-1, 1)
+ * within frames lo..hi-1. */
+static double shot_heading(const clip *c, int i, int dir, int lo, int hi)
+{
+    v3 s = V(0, 0, 0);
+    for (int f = i, m = 0; f >= lo && f < hi && m < SHOT_HEADING_FRAMES; f += dir) {
+        if (!c->present[f]) continue;
+        const v3 *P = &c->P[(size_t)f * N33];
+        s = add(s, add(unit(sub(P[KIRE_LM_LEFT_HIP], P[KIRE_LM_RIGHT_HIP])), unit(sub(P[KIRE_LM_LEFT_SHOULDER], P[KIRE_LM_RIGHT_SHOULDER]))));
+        m++;
+    }
+    return atan2(-s.z, s.x);
+}
+
+/* Frames a..b-1 (one shot) turned by th about the vertical, then moved by t (world). */
+static void move_shot(clip *c, int a, int b, double th, v3 t)
+{
+    for (int i = a; i < b; i++) {
+        for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(turn_y(c->P[i * N33 + k], th), t);
+        c->shift[i] = add(turn_y(c->shift[i], th), t);
+        c->turn[i] += th;
+    }
+}
+
+/* Stage 5c: each shot turned and moved over the floor to go on from where the shot before it left
+ * off — its hips at the cut where the last frame with the person before it had them, the body facing
+ * as it faced there — so the character neither leaps nor spins at a cut: either side of a cut was
+ * seen by another camera, or is someone else. The shots after the KIRE_FIT_CUTS_LISTED-th cut move
+ * with it. */
+static void shots_go_on(clip *c)
 {
     for (int a = 1, s = 1; a < c->n; a++) {
         if (!c->cut[a]) continue;
         int prev = a - 1, b = shot_end(c, a);
         while (prev > 0 && !c->present[prev]) prev--;
-        v3 d = sub(mid(c->P[prev * N33 + KIRE_LM_LEFT_HIP], c->P[prev * N33 + KIRE_LM_RIGHT_HIP]),
-                   mid(c->P[a * N33 + KIRE_LM_LEFT_HIP], c->P[a * N33 + KIRE_LM_RIGHT_HIP]));
-        if (s++ > KIRE_FIT_CUTS_LISTED) d = sub(c->shift[prev], c->shift[a]);
-        d.y = 0;
-        for (int i = a; i < b; i++) {
-            for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(c->P[i * N33 + k], d);
-            c->shift[i] = add(c->shift[i], d);
-        }
+        double th = remainder(shot_heading(c, prev, -1, 0, a) - shot_heading(c, a, 1, a, b), 2 * M_PI);
+        v3 from = mid(c->P[a * N33 + KIRE_LM_LEFT_HIP], c->P[a * N33 + KIRE_LM_RIGHT_HIP]);
+        v3 t = sub(mid(c->P[prev * N33 + KIRE_LM_LEFT_HIP], c->P[prev * N33 + KIRE_LM_RIGHT_HIP]), turn_y(from, th));
+        if (s++ > KIRE_FIT_CUTS_LISTED) th = c->turn[prev] - c->turn[a], t = sub(c->shift[prev], turn_y(c->shift[a], th));
+        t.y = 0;
+        move_shot(c, a, b, th, t);
     }
 }
 
-/* The camera's centre for frame i (world): the clip's, moved with the frame's shot. */
-static v3 camera_of(const clip *c, int i) { return c->shift ? add(c->cam, c->shift[i]) : c->cam; }
+/* The camera's centre for frame i (world): the clip's, turned and moved with the frame's shot. */
+static v3 camera_of(const clip *c, int i) { return c->shift ? add(turn_y(c->cam, c->turn[i]), c->shift[i]) : c->cam; }
 
 /* Speed of point k in the image, in body heights per second: a planted
  * foot stands still in the picture whatever the depth estimate says.
@@ -1361,7 +1392,7 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
                                   kire_error *err)
 {
     int n = last - first + 1;
-    clip c = {n, lm->fps > 0 ? lm->fps : 30, lm->present + first, cut, T, NULL, NULL, cam->focal, cam->cx, cam->cy, {0, 0, 0}, NULL, NULL};
+    clip c = {n, lm->fps > 0 ? lm->fps : 30, lm->present + first, cut, T, NULL, NULL, cam->focal, cam->cx, cam->cy, {0, 0, 0}, NULL, NULL, NULL};
     int cuts = 0;
     for (int i = 0; i < n; i++) cuts += cut[i] != 0;
     c.px = malloc((size_t)n * N33 * sizeof *c.px);
@@ -1369,8 +1400,9 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     double *buf = malloc((size_t)(n > 64 ? n : 64) * 16 * sizeof *buf), *shot_h = malloc((size_t)n * sizeof *shot_h);
     v3 *root = malloc((size_t)n * sizeof *root);
     c.shift = cuts ? calloc((size_t)n, sizeof *c.shift) : NULL;
-    if (!c.px || !c.vis || !buf || !shot_h || !root || (cuts && !c.shift)) {
-        free(c.px), free(c.vis), free(buf), free(shot_h), free(root), free(c.shift);
+    c.turn = cuts ? calloc((size_t)n, sizeof *c.turn) : NULL;
+    if (!c.px || !c.vis || !buf || !shot_h || !root || (cuts && (!c.shift || !c.turn))) {
+        free(c.px), free(c.vis), free(buf), free(shot_h), free(root), free(c.shift), free(c.turn);
         return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory solving the clip (%d frames)", n);
     }
     /* Stage 1: camera-frame points. */
@@ -1408,10 +1440,13 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     floor_y += shots_on_floor(&c, shot_h, buf);
     memcpy(fi->camera.R, R.m, sizeof R.m);
     fi->contact_frames = o->contacts ? plant_feet(&c, LEG_MAX_SHARE * o->smooth_max_hz, buf) : 0;
-    if (cuts) shots_continue(&c);
+    if (cuts) shots_go_on(&c);
     for (int i = 1, k = 0; cuts && i < n && k < KIRE_FIT_CUTS_LISTED; i++)
-        if (cut[i]) fi->shot_shift[k][0] = c.shift[i].x, fi->shot_shift[k][1] = c.shift[i].y, fi->shot_shift[k++][2] = c.shift[i].z;
+        if (cut[i]) {
+            fi->shot_turn_deg[k] = c.turn[i] * 180 / M_PI;
+            fi->shot_shift[k][0] = c.shift[i].x, fi->shot_shift[k][1] = c.shift[i].y, fi->shot_shift[k++][2] = c.shift[i].z;
+        }
     fi->floor_offset = floor_y;
-    free(c.px), free(c.vis), free(buf), free(shot_h), free(root), free(c.shift);
+    free(c.px), free(c.vis), free(buf), free(shot_h), free(root), free(c.shift), free(c.turn);
     return KIRE_OK;
 }

@@ -1437,7 +1437,7 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     c.cam = V(0, -floor_y, 0);
     if (cuts) shot_floors(&c, shot_h, buf), c.shot_floor = shot_h;
     if (o->upright) fi->floor_level_deg = level_floor(&c, &R);
-    floor_y += shots_on_floor(&c, shot_h, buf);
+    if (cuts || fi->floor_level_deg > 0) floor_y += shots_on_floor(&c, shot_h, buf); /* else on it already */
     memcpy(fi->camera.R, R.m, sizeof R.m);
     fi->contact_frames = o->contacts ? plant_feet(&c, LEG_MAX_SHARE * o->smooth_max_hz, buf) : 0;
     if (cuts) shots_go_on(&c);

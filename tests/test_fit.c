@@ -713,11 +713,14 @@ static void test_fit_lean_across_from_floor(void **state)
     kire_landmarks_free(&lm);
 }
 
-/* Moves the picture of frames a..b-1 by dx pixels (a cut in the video: the camera moved). */
-static void shift_picture(kire_landmarks *lm, int a, int b, float dx)
+/* Moves the picture of frames a..b-1 by dx, dy pixels (a cut in the video: the camera moved). */
+static void shift_picture(kire_landmarks *lm, int a, int b, float dx, float dy)
 {
     for (int f = a; f < b; f++)
-        for (int k = 0; k < KIRE_POSE_N; k++) lm->image[((size_t)f * KIRE_POSE_N + k) * 5] += dx;
+        for (int k = 0; k < KIRE_POSE_N; k++) {
+            lm->image[((size_t)f * KIRE_POSE_N + k) * 5] += dx;
+            lm->image[((size_t)f * KIRE_POSE_N + k) * 5 + 1] += dy;
+        }
 }
 
 /* The most pixels the fitted hips of frames a..b-1 lie off the picture's, each frame seen by its shot's
@@ -752,7 +755,7 @@ static void test_fit_solves_shots_apart(void **state)
     (void)state;
     kire_landmarks lm, alone;
     make_standing_pair(&lm, &alone, 90);
-    shift_picture(&lm, 45, 90, 250);
+    shift_picture(&lm, 45, 90, 250, 0);
     for (int f = 45; f < 90; f++) alone.present[f] = 0;
     kire_motion m, ma;
     kire_fit_info info, ia;
@@ -771,7 +774,7 @@ static void test_fit_solves_shots_apart(void **state)
     free(w), free(wa);
     kire_motion_free(&m), kire_motion_free(&ma);
     /* The same jump for three frames only: no cut. */
-    shift_picture(&lm, 48, 90, -250);
+    shift_picture(&lm, 48, 90, -250, 0);
     w = fit_joints(&lm, NULL, &m, &info);
     assert_int_equal(info.cuts, 0);
     free(w);
@@ -794,7 +797,7 @@ static void test_fit_turns_a_shot_to_face_on(void **state)
     (void)state;
     kire_landmarks lm;
     make_in_place(&lm, 90, &g_walk, 0);
-    shift_picture(&lm, 45, 90, 250);
+    shift_picture(&lm, 45, 90, 250, 0);
     double a = 40 * M_PI / 180;
     for (size_t i = (size_t)45 * KIRE_POSE_N; i < (size_t)90 * KIRE_POSE_N; i++) {
         float *p = &lm.world[i * 3], x = p[0], z = p[2];
@@ -818,7 +821,7 @@ static void test_fit_turns_a_shot_to_face_on(void **state)
     kire_landmarks_free(&lm);
 }
 
-/* A cut to a camera that looks up at the person from further below (the picture 120 px higher, 2.7
+/* A cut to a camera that looks up at the person from further below (the picture 250 px higher, 2.7
  * torso lengths: someone on a roof, or the next shot filmed from the ground): each shot stands on its
  * own floor — the feet and hips as high over it on both sides of the cut — and the hips lie on each
  * shot's picture through its own camera. */
@@ -827,8 +830,7 @@ static void test_fit_stands_each_shot_on_its_floor(void **state)
     (void)state;
     kire_landmarks lm;
     make_in_place(&lm, 90, &g_walk, 0);
-    for (int f = 45; f < 90; f++)
-        for (int k = 0; k < KIRE_POSE_N; k++) lm.image[((size_t)f * KIRE_POSE_N + k) * 5 + 1] -= 250;
+    shift_picture(&lm, 45, 90, 0, -250);
     kire_motion m;
     kire_fit_info info;
     float *w = fit_joints(&lm, NULL, &m, &info);
@@ -852,7 +854,7 @@ static void test_fit_stands_each_shot_on_its_floor(void **state)
     /* More cuts than kire_fit_info lists (the picture jumping back and forth every 0.4 s): the shots
      * after the last listed one move with it, so every frame still lies on its camera's picture. */
     make_in_place(&lm, 480, &g_walk, 0);
-    for (int f = 12; f < 480; f += 24) shift_picture(&lm, f, f + 12 < 480 ? f + 12 : 480, 250);
+    for (int f = 12; f < 480; f += 24) shift_picture(&lm, f, f + 12 < 480 ? f + 12 : 480, 250, 0);
     w = fit_joints(&lm, NULL, &m, &info);
     off = hips_off_picture(&lm, w, &info, 0, 480);
     print_message("%d cuts: hips %.1f px off the picture at most\n", info.cuts, off);

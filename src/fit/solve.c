@@ -1435,7 +1435,10 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     double floor_y = find_floor(&c, buf);
     for (size_t i = 0; i < (size_t)n * N33; i++) T[i].y -= floor_y;
     c.cam = V(0, -floor_y, 0);
-    if (cuts) shot_floors(&c, shot_h, buf), c.shot_floor = shot_h;
+    if (cuts) { /* the footprints that level the camera, each from its own shot's floor */
+        shot_floors(&c, shot_h, buf);
+        c.shot_floor = shot_h;
+    }
     if (o->upright) fi->floor_level_deg = level_floor(&c, &R);
     if (cuts || fi->floor_level_deg > 0) floor_y += shots_on_floor(&c, shot_h, buf); /* else on it already */
     memcpy(fi->camera.R, R.m, sizeof R.m);

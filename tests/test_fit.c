@@ -31,6 +31,7 @@ static double g_yaw = 0;      /* radians: the person turned about the vertical t
 static double g_turn = 0;     /* rad/s: the person turning about the vertical, on from g_yaw */
 static double g_elbow = 0.7;  /* radians: the waving left arm's elbow bend */
 static double g_knee_hz = 0.5; /* Hz: the right knee's bend and straightening */
+static double g_step = -1;    /* s: when the right foot steps in beside the left (in 0.1 s, to 6 cm from it), to step back out 0.3 s later; < 0 none */
 
 static void make_landmarks(kire_landmarks *lm, int n)
 {
@@ -84,6 +85,11 @@ static void make_landmarks(kire_landmarks *lm, int n)
         cross = cross * cross * (3 - 2 * cross);
         for (int k = 25; k <= 32; k++) /* left (odd) and right legs apart by g_stance, mirrored across as `cross` goes to 1 */
             P[k][0] = (P[k][0] + (k % 2 ? 1 : -1) * g_stance * (k <= 26 ? 0.5 : 1)) * (1 - 2 * cross);
+        if (g_step >= 0 && t >= g_step && t < g_step + 0.4) { /* the right foot in beside the left and back */
+            double u = fmin(fmin((t - g_step) / 0.1, (g_step + 0.4 - t) / 0.1), 1);
+            u = u * u * (3 - 2 * u);
+            for (int k = 26; k <= 32; k += 2) P[k][0] += (k == 26 ? 0.5 : 1) * (0.2 + 2 * g_stance - 0.06) * u;
+        }
         if (g_kick >= 0 && t >= g_kick && t < g_kick + 0.4) { /* the right leg swung forward about its hip */
             double a = 1.2 * sin(M_PI * (t - g_kick) / 0.4), ca = cos(a), sa = sin(a);
             for (int k = 26; k <= 32; k += 2) {
@@ -534,6 +540,40 @@ static void test_fit_relabels_lost_legs(void **state)
     free(w);
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
+}
+
+/* BlazePose losing a foot for one frame: the left ankle, heel and toe put
+ * at the left knee (picture and world), seen at 0.3, just as the right foot
+ * steps in beside where it stands (the mocap dance from the front: 90 px
+ * up, at 0.37, which told the legs' labels swapped for the 23 frames
+ * before). The feet must stay where they are, nothing relabelled. */
+static void test_fit_puts_back_a_lost_foot(void **state)
+{
+    (void)state;
+    kire_landmarks lm, bad;
+    g_stance = 0.2, g_step = 1.3;
+    make_standing_pair(&lm, &bad, 90);
+    g_stance = 0, g_step = -1;
+    const int f = 45; /* the right foot beside the left */
+    for (int k = 27; k <= 31; k += 2) {
+        float *w = &bad.world[((size_t)f * KIRE_POSE_N + k) * 3], *im = &bad.image[((size_t)f * KIRE_POSE_N + k) * 5];
+        const float *wk = &bad.world[((size_t)f * KIRE_POSE_N + 25) * 3], *ik = &bad.image[((size_t)f * KIRE_POSE_N + 25) * 5];
+        for (int c = 0; c < 3; c++) w[c] = wk[c];
+        im[0] = ik[0] + (float)(k - 29), im[1] = ik[1] + 4, im[3] = im[4] = 0.3f;
+    }
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&bad, NULL, &m1, &i1);
+    double worst = 0;
+    for (size_t i = 0; i < (size_t)m0.n_frames * KIRE_J_COUNT; i++) worst = fmax(worst, joint_dist(w0, w1, i));
+    print_message("a foot lost for a frame as the other steps in beside it: any joint at most %.4f m off, %d frames relabelled\n",
+                  worst, i1.swaps_repaired);
+    assert_int_equal(i0.swaps_repaired, 0);
+    assert_int_equal(i1.swaps_repaired, 0);
+    assert_true(worst < 0.01);
+    free(w0), free(w1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&lm), kire_landmarks_free(&bad);
 }
 
 /* Frame f as BlazePose gets a person seen from the side wrong: the legs'
@@ -1401,6 +1441,7 @@ int main(void)
         cmocka_unit_test(test_fit_turns_a_shot_to_face_on),
         cmocka_unit_test(test_fit_repairs_swaps_and_flips),
         cmocka_unit_test(test_fit_relabels_lost_legs),
+        cmocka_unit_test(test_fit_puts_back_a_lost_foot),
         cmocka_unit_test(test_fit_puts_back_legs_exchanged_front_to_back),
         cmocka_unit_test(test_fit_turns_back_facing_flips),
         cmocka_unit_test(test_fit_turns_back_mirrored_facing),

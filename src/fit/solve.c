@@ -138,6 +138,14 @@ static int is_shoulder(int k)
  * leaves either foot, links the frames (limb_still_link). */
 #define LIMB_STILL 0.1
 #define LIMB_STILL_RATIO 0.25
+/* A landmark that leaves for one frame and comes back (SPIKE_BODY body heights or more from the
+ * middle of its places either side, which lie nearer each other than that), seen at under
+ * SPIKE_SEEN there, is BlazePose losing it (the mocap dance from the front: the left foot, at
+ * 0.37, 90 px up at its knee for a frame while the right one stepped where it had stood, which
+ * told the legs' labels swapped for the 23 frames before): it is put back between its neighbours,
+ * in the picture and the world (repair_spikes). */
+#define SPIKE_BODY 0.15
+#define SPIKE_SEEN 0.5
 
 static const int swap_pairs[16][2] = {{1, 4}, {2, 5}, {3, 6}, {7, 8}, {9, 10}, {11, 12}, {13, 14}, {15, 16},
                                       {17, 18}, {19, 20}, {21, 22}, {23, 24}, {25, 26}, {27, 28}, {29, 30}, {31, 32}};
@@ -377,6 +385,26 @@ static int limbs_apart(const clip *c, int group, int i, double body_px)
         d += hypot(l[0] - r[0], l[1] - r[1]);
     }
     return d / m / body_px >= LIMB_APART;
+}
+
+/* Stage 1b. Every landmark that leaves for one frame and comes back, seen
+ * at under SPIKE_SEEN, put back halfway between its neighbours (image
+ * and hip-relative world points; its visibility kept); body_px: pixels. */
+static void repair_spikes(clip *c, double body_px)
+{
+    double lim = SPIKE_BODY * body_px;
+    for (int i = 1; i + 1 < c->n; i++) {
+        if (!c->present[i - 1] || !c->present[i] || !c->present[i + 1] || c->cut[i] || c->cut[i + 1]) continue;
+        for (int k = 0; k < N33; k++) {
+            const float *a = c->px[(i - 1) * N33 + k], *b = c->px[(i + 1) * N33 + k];
+            float *x = c->px[i * N33 + k];
+            double mx = 0.5 * (a[0] + b[0]), my = 0.5 * (a[1] + b[1]);
+            if (c->vis[i * N33 + k] >= SPIKE_SEEN || hypot(a[0] - b[0], a[1] - b[1]) >= lim || hypot(x[0] - mx, x[1] - my) <= lim)
+                continue;
+            x[0] = (float)mx, x[1] = (float)my;
+            c->P[i * N33 + k] = mid(c->P[(i - 1) * N33 + k], c->P[(i + 1) * N33 + k]);
+        }
+    }
 }
 
 /* How far (squared image distances, summed) a group's points at frame i,
@@ -1419,6 +1447,7 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
         }
     }
     /* Stage 2 on hip-relative points (the root is not solved yet). */
+    repair_spikes(&c, body_pixels(&c, buf));
     fi->swaps_repaired = relabel_facing(&c, buf);
     fi->swaps_repaired += relabel_legs(&c, body_pixels(&c, buf));
     fi->swaps_repaired += repair_swaps(&c, buf);

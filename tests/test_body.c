@@ -3,7 +3,8 @@
  * motion with a hand put inside the chest, a forearm through the head and the
  * feet below the floor for a few frames each. Each comes out resolved, bone
  * lengths exact, frames outside the easing windows bit for bit the input's;
- * and the shared mocap, emphasised hard, ends with no frame deeper than 1 cm.
+ * a hand swung through the chest pushed out as smoothly as it swung; and
+ * the shared mocap, emphasised hard, ends with no frame deeper than 1 cm.
  */
 #include "test_util.h"
 
@@ -116,15 +117,16 @@ static void test_planted_faults(void **state)
     assert_int_equal(rep.frames_in_after, 0);
     assert_true(rep.max_depth_after_m <= po.allow_m + 1e-6);
     assert_true(bone_spread(&m) < 1e-5);
-    /* Frames outside the easing windows (0.1 s = 3 frames either side) are the planted motion's, bit for bit. */
+    /* Frames outside the easing windows (the correction eases in and out over twice the easing time,
+     * 0.2 s = 6 frames either side) are the planted motion's, bit for bit. */
     const int J = m.skel.n_joints;
     for (int f = 0; f < m.n_frames; f++) {
-        int near = (f >= 37 && f <= 47) || (f >= 77 && f <= 85) || (f >= 97 && f <= 105);
+        int near = (f >= 34 && f <= 50) || (f >= 74 && f <= 88) || (f >= 94 && f <= 108);
         size_t off = (size_t)f * J * 4;
         if (!near && memcmp(&m.local_rot[off], &planted.local_rot[off], (size_t)J * 4 * sizeof(float)) != 0)
             fail_msg("frame %d changed outside the easing windows", f);
     }
-    assert_true(rep.frames_changed <= 11 + 9 + 9 && rep.frames_changed >= 11);
+    assert_true(rep.frames_changed <= 17 + 15 + 15 && rep.frames_changed >= 11);
     /* The easing: no frame-to-frame jump of the left wrist larger than the planted motion's own plus 3 cm. */
     float *wr2, *wp2 = fk_pos(&m, &wr2), *wr3, *wp3 = fk_pos(&planted, &wr3);
     for (int f = 36; f <= 48; f++) {
@@ -149,6 +151,53 @@ static void test_planted_faults(void **state)
     kire_motion_free(&again);
     kire_motion_free(&planted);
     kire_motion_free(&orig);
+    kire_motion_free(&m);
+}
+
+/* The left hand swung into the chest and back out over 0.7 s (its path
+ * 25 cm in front of the chest's centre line at the ends, 10 cm at the
+ * middle: 6.5 cm deep, inside for 11 frames), as an estimate puts a hand
+ * that truly brushes past the chest. Pushed out along a path as smooth as
+ * the swing: the wrist's acceleration at most 7 mm/frame^2 over the
+ * swing's own (corrections eased in over 0.1 s and smoothed along their
+ * run alone: 11.1), and nothing left in. */
+static void test_swing_through_chest(void **state)
+{
+    (void)state;
+    kire_motion m;
+    kire_error err;
+    assert_int_equal(kire_demo_motion(4.0, 30, &m, &err), KIRE_OK);
+    for (int f = 40; f <= 60; f++) {
+        double s = sin(M_PI * (f - 40) / 20.0), target[3] = {0, -0.08, 0.25 - 0.15 * s};
+        plant(&m, KIRE_J_LARM, KIRE_J_LFOREARM, KIRE_J_LHAND, f, f, target, KIRE_J_CHEST);
+    }
+    kire_motion planted;
+    assert_int_equal(kire_motion_copy(&planted, &m, &err), KIRE_OK);
+    kire_collision_body body;
+    kire_collision_opts bo;
+    kire_collision_opts_default(&bo);
+    assert_int_equal(kire_collision_body_make(&m, &planted, &bo, &body, &err), KIRE_OK);
+    kire_penetration_report rep;
+    assert_int_equal(kire_penetration_resolve(&m, &body, NULL, &rep, &err), KIRE_OK);
+    const int J = m.skel.n_joints;
+    float *wr, *wp = fk_pos(&m, &wr), *wr0, *wp0 = fk_pos(&planted, &wr0);
+    double kick = 0;
+    for (int f = 30; f <= 70; f++) {
+        double a[3], b[3], c[3], p[3], q[3], r[3], acc = 0, acc0 = 0;
+        joint(wp, J, f - 1, KIRE_J_LHAND, a), joint(wp, J, f, KIRE_J_LHAND, b), joint(wp, J, f + 1, KIRE_J_LHAND, c);
+        joint(wp0, J, f - 1, KIRE_J_LHAND, p), joint(wp0, J, f, KIRE_J_LHAND, q), joint(wp0, J, f + 1, KIRE_J_LHAND, r);
+        for (int k = 0; k < 3; k++) acc += pow(a[k] - 2 * b[k] + c[k], 2), acc0 += pow(p[k] - 2 * q[k] + r[k], 2);
+        kick = fmax(kick, sqrt(acc) - sqrt(acc0));
+    }
+    print_message("hand swung through the chest: %d frames in, %d after (%.1f mm deep at most), wrist acceleration at most "
+                  "%.1f mm/frame^2 over the swing's\n", rep.frames_in_before, rep.frames_in_after, 1000 * rep.max_depth_before_m,
+                  1000 * kick);
+    assert_true(rep.frames_in_before >= 8);
+    assert_int_equal(rep.frames_in_after, 0);
+    assert_true(kick < 0.007);
+    free(wp), free(wr), free(wp0), free(wr0);
+    kire_penetration_report_free(&rep);
+    kire_motion_free(&planted);
     kire_motion_free(&m);
 }
 
@@ -251,6 +300,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_planted_faults),
+        cmocka_unit_test(test_swing_through_chest),
         cmocka_unit_test(test_body_build),
         cmocka_unit_test(test_shared_mocap),
         cmocka_unit_test(test_pmx_radii),

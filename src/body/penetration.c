@@ -3,6 +3,7 @@
  * body or a foot below the floor, and pushing them out (kire/body.h).
  */
 #include "kire/body.h"
+#include "fit/smooth.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -16,6 +17,16 @@ static const int obstacles[7] = {KIRE_PART_HEAD,   KIRE_PART_NECK,    KIRE_PART_
 
 /* A foot lower than this under the floor is lifted (the floor is the reference's lowest foot point). */
 #define FLOOR_ALLOW_M 0.002
+/* The eased passes' correction field (correction_field): its cutoff is this over ease_s (3 Hz at
+ * the default 0.1 s: a push eases in over about 0.1 s, and its speed does not step); a frame it
+ * leaves short of FIELD_REACH of its own correction weighs FIELD_GAIN times more in the next of
+ * FIELD_FITS fits. Against corrections eased in over 0.1 s and smoothed along each run alone, on
+ * the 17 ground-truth clips: acceleration error 9.11 -> 9.03 mm/f^2, jitter 5.80 -> 5.63 mm/f^3
+ * (the mocap kick at 35 degrees 9.58 -> 9.19 and 9.28 -> 8.43), no frame left in. */
+#define FIELD_EASE_HZ_S 0.3
+#define FIELD_REACH 0.95
+#define FIELD_GAIN 4.0
+#define FIELD_FITS 3
 
 void kire_penetration_opts_default(kire_penetration_opts *o)
 {
@@ -420,40 +431,6 @@ static void arm_correction(const kire_collision_body *b, const kire_motion *m, c
     }
 }
 
-/* Within each run of frames with their own correction, the corrections
- * smoothed by a Gaussian of sigma frames (over that run only), so the push
- * does not change much from frame to frame; what this leaves inside is
- * taken up by the next pass. raw[F][6]. */
-static void smooth_runs(double *raw, const unsigned char *own, int F, double sigma)
-{
-    int R = (int)ceil(2 * sigma);
-    double *tmp = malloc((size_t)(F > 0 ? F : 1) * 6 * sizeof(double));
-    if (!tmp || R < 1) {
-        free(tmp);
-        return;
-    }
-    memcpy(tmp, raw, (size_t)F * 6 * sizeof(double));
-    for (int a = 0; a < F;) {
-        if (!own[a]) {
-            a++;
-            continue;
-        }
-        int b = a;
-        while (b < F && own[b]) b++;
-        for (int f = a; f < b; f++) {
-            double acc[6] = {0}, wsum = 0;
-            for (int g = f - R < a ? a : f - R; g <= f + R && g < b; g++) {
-                double wg = exp(-0.5 * (g - f) * (g - f) / (sigma * sigma));
-                for (int k = 0; k < 6; k++) acc[k] += wg * tmp[(size_t)g * 6 + k];
-                wsum += wg;
-            }
-            for (int k = 0; k < 6; k++) raw[(size_t)f * 6 + k] = acc[k] / wsum;
-        }
-        a = b;
-    }
-    free(tmp);
-}
-
 static double smoothstep(double x) { return x <= 0 ? 0 : x >= 1 ? 1 : x * x * (3 - 2 * x); }
 
 /* A limb's raw correction at each frame where its pairs are deeper than
@@ -520,14 +497,61 @@ static void ease_weights(const double *raw, const unsigned char *own, int F, int
     }
 }
 
-/* One limb: raw corrections, smoothed along each run (eased passes), eased
- * in and out, applied by two-bone IK keeping the end's world orientation. */
+/* The eased passes' corrections as one smooth field over the clip: each of
+ * raw's six signals (in place) fitted to its value on the frames with their
+ * own correction and to none elsewhere, as the fit smooths a track
+ * (kire_smooth_solve, cutoff hz at fps), so a push eases in and out, and
+ * one the other way (an arm swinging through the body) turns over
+ * smoothly, with no step in its speed. A frame the field leaves short of
+ * FIELD_REACH of its own correction weighs FIELD_GAIN times more and the
+ * field is fitted again, up to FIELD_FITS times. w[f] = 1 and src[f] = f
+ * where the field moves the wrist target at all. */
+static kire_status correction_field(double *raw, const unsigned char *own, int F, double hz, double fps, int reach, float *w,
+                                    int *src, kire_error *err)
+{
+    double *y = malloc((size_t)F * 14 * sizeof(double));
+    if (!y) return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
+    double *wt = y + F, *lambda = y + 2 * (size_t)F, *x = y + 3 * (size_t)F, *work = y + 4 * (size_t)F, *field = y + 8 * (size_t)F;
+    for (int f = 0; f < F; f++) wt[f] = 1, lambda[f] = kire_smooth_lambda(hz, fps);
+    for (int fit = 0, short_of = 1; fit < FIELD_FITS && short_of; fit++) {
+        for (int k = 0; k < 6; k++) {
+            for (int f = 0; f < F; f++) y[f] = own[f] ? raw[(size_t)f * 6 + k] : 0;
+            kire_smooth_solve(y, wt, lambda, F, x, work);
+            for (int f = 0; f < F; f++) field[(size_t)f * 6 + k] = x[f];
+        }
+        short_of = 0;
+        for (int f = 0; f < F; f++) {
+            const double *r = &raw[(size_t)f * 6], *c = &field[(size_t)f * 6];
+            if (own[f] && dot3(c, r) < FIELD_REACH * dot3(r, r)) wt[f] *= FIELD_GAIN, short_of = 1;
+        }
+    }
+    memcpy(raw, field, (size_t)F * 6 * sizeof(double));
+    for (int f = 0, last = -F; f < F; f++) { /* the distance to the nearest frame with its own correction, in wt */
+        if (own[f]) last = f;
+        wt[f] = f - last;
+    }
+    for (int f = F - 1, next = 2 * F; f >= 0; f--) {
+        if (own[f]) next = f;
+        wt[f] = fmin(wt[f], next - f);
+    }
+    for (int f = 0; f < F; f++) { /* whole within reach frames of one, nothing from twice that on */
+        double u = wt[f] <= reach ? 1 : fmax(0, 1 - (wt[f] - reach) / (reach + 1.0));
+        w[f] = (float)(u * u * (3 - 2 * u)), src[f] = f;
+    }
+    free(y);
+    return KIRE_OK;
+}
+
+/* One limb: raw corrections, as one smooth field (eased passes) or on their
+ * own frames (the last), applied by two-bone IK keeping the end's world
+ * orientation. */
 static kire_status resolve_limb(kire_motion *m, const kire_collision_body *b, const float *wp, const float *wr, const double *depth,
                                 int l, const kire_penetration_opts *o, int ease, const double *orig, unsigned char *changed,
                                 kire_error *err)
 {
     const int F = m->n_frames, J = m->skel.n_joints;
     const kire_limb *L = &b->limb[l];
+    kire_status st = KIRE_OK;
     double *raw = calloc((size_t)F * 6, sizeof(double)), *best = calloc((size_t)F, sizeof(double));
     int *src = malloc((size_t)F * sizeof(int));
     float *w = calloc((size_t)F, sizeof(float));
@@ -537,11 +561,10 @@ static kire_status resolve_limb(kire_motion *m, const kire_collision_body *b, co
         return kire_error_set(err, KIRE_ERR_NOMEM, "out of memory");
     }
     if (raw_corrections(m, b, wp, wr, depth, l, o, ease, orig, raw, own)) {
-        int n_e = (int)lround(o->ease_s / m->frame_time);
-        if (n_e < 1) n_e = 1;
-        if (ease) smooth_runs(raw, own, F, 0.5 * n_e);
-        else n_e = 0; /* the last pass: what is still in, out on its own frames */
-        ease_weights(raw, own, F, n_e, w, src, best);
+        if (!ease) ease_weights(raw, own, F, 0, w, src, best); /* the last pass: what is still in, out on its own frames */
+        else if ((st = correction_field(raw, own, F, FIELD_EASE_HZ_S / fmax(o->ease_s, 1e-3), 1 / m->frame_time,
+                                        (int)fmax(1, lround(o->ease_s / m->frame_time)), w, src, err)))
+            goto done;
     }
     for (int f = 0; f < F; f++) {
         if (w[f] <= 0) continue;
@@ -556,8 +579,9 @@ static kire_status resolve_limb(kire_motion *m, const kire_collision_body *b, co
                                 &wr[((size_t)f * J + L->end) * 4], T, H);
         changed[f] = 1;
     }
+done:
     free(raw), free(best), free(src), free(w), free(own);
-    return KIRE_OK;
+    return st;
 }
 
 /* Where each wrist starts (orig[side][F][0..2]) and how far the eased passes

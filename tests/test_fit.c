@@ -1209,7 +1209,10 @@ static double slide(const float *w, int j, int a, int b)
  * the picture does. With the left foot standing still in the picture, it
  * is planted; with it swinging toward the camera (moving in the picture at
  * twice the body's rate, slowly: 0.3 body heights a second, while the right
- * foot stands still in it), it must not be locked. */
+ * foot stands still in it), it must not be locked. Standing is measured
+ * up to 10 frames before the picture lets the foot go: its next footprint
+ * lies 1.4 m on (the body came closer meanwhile), which takes it 0.23 s at
+ * SWING_MPS, so it leaves this one 3 frames early (space_footprints). */
 static double left_ankle_toward_camera(int swing)
 {
     kire_landmarks lm;
@@ -1227,7 +1230,7 @@ static double left_ankle_toward_camera(int swing)
     kire_motion m;
     kire_fit_info fi;
     float *w = fit_joints(&lm, NULL, &m, &fi);
-    double s = slide(w, KIRE_J_LFOOT, a + 5, b - 5);
+    double s = slide(w, KIRE_J_LFOOT, a + 5, b - 10);
     free(w);
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
@@ -1279,6 +1282,43 @@ static void test_fit_swings_from_footprint_to_footprint(void **state)
     double jolt = left_ankle_step_jolt();
     print_message("from one footprint to the next: the ankle's speed changes by %.1f mm/frame at most\n", 1000 * jolt);
     assert_true(jolt < 0.065);
+}
+
+/* A walk toward the camera as BlazePose can see it: the left foot standing
+ * still in the picture through most of its step, then on to its next place
+ * in 3 frames and standing there (in the world landmarks it moves with the
+ * hips). Its two footprints lie far apart (the body came 1.2 m/s closer
+ * meanwhile; on the walk from the front they came out 0.8 m apart with 3
+ * frames between, and the foot leapt 0.57 m in a frame): it must go over
+ * at under 6 m/s (6.6 with the two footprints' easings taken frame by frame
+ * whichever was stronger, or blended but not spaced). */
+static void test_fit_takes_time_between_footprints(void **state)
+{
+    (void)state;
+    kire_landmarks lm;
+    g_walk = 0, g_depth = 1.2;
+    make_landmarks(&lm, 75);
+    g_walk = 0.5, g_depth = 0;
+    for (int f = 10; f < 75; f++)
+        for (int k = 27; k <= 31; k += 2) { /* the left foot held at frame 10's place, then at frame 53's */
+            float *p = &lm.image[((size_t)f * KIRE_POSE_N + k) * 5];
+            const float *p10 = &lm.image[((size_t)10 * KIRE_POSE_N + k) * 5], *p53 = &lm.image[((size_t)53 * KIRE_POSE_N + k) * 5];
+            double u = f <= 50 ? 0 : f >= 53 ? 1 : (f - 50) / 3.0;
+            for (int c = 0; c < 2; c++) p[c] = (float)(p10[c] + u * (p53[c] - p10[c]));
+        }
+    kire_motion m;
+    kire_fit_info fi;
+    float *w = fit_joints(&lm, NULL, &m, &fi);
+    double fastest = 0;
+    for (int f = 12; f < 72; f++) {
+        const float *p = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LFOOT) * 3], *q = p + KIRE_J_COUNT * 3;
+        fastest = fmax(fastest, hypot(q[0] - p[0], q[2] - p[2]) * 30);
+    }
+    print_message("walk toward the camera, the left foot 3 frames between footprints in the picture: at most %.1f m/s\n", fastest);
+    assert_true(fastest < 6.0);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
 }
 
 static void test_fit_swinging_foot_toward_camera(void **state)
@@ -1456,6 +1496,7 @@ int main(void)
         cmocka_unit_test(test_fit_straight_leg_does_not_snap),
         cmocka_unit_test(test_fit_plants_feet_and_keeps_jumps),
         cmocka_unit_test(test_fit_swinging_foot_toward_camera),
+        cmocka_unit_test(test_fit_takes_time_between_footprints),
         cmocka_unit_test(test_fit_closes_one_frame_contact_gaps),
         cmocka_unit_test(test_fit_swings_from_footprint_to_footprint),
         cmocka_unit_test(test_fit_keeps_toes_over_the_floor),

@@ -87,6 +87,13 @@ static int is_shoulder(int k)
 #define SWING_RATIO 2.5
 #define SWING_ON 0.2
 #define SWING_OFF 0.4
+/* A foot goes from one footprint to the next at this speed over the floor or slower, on average
+ * (m/s; a walk's swing averages about 3.5, a sprint's about 6), where it moved SWING_PICTURE body
+ * heights or more in the picture between them (space_footprints). At 4 m/s the mocap walk from the
+ * front slid more (7.2 -> 9.0 mm/frame) and the salsa too (4.0 -> 4.7); at 6 neither moved, and
+ * the walk's acceleration error fell 7.29 -> 6.71 mm/frame^2. */
+#define SWING_MPS 6.0
+#define SWING_PICTURE 0.04
 /* Spread of the footprints (m) from which the floor's slope is trusted at all, and wholly. */
 #define FLOOR_SPREAD_MIN 0.5
 #define FLOOR_SPREAD_FULL 1.0
@@ -1056,6 +1063,50 @@ static void detect_contact(const clip *c, int k, double floor_y, const double *v
     }
 }
 
+/* The mean place (world) of point k over on[a..b). */
+static v3 run_mean(const clip *c, int k, int a, int b)
+{
+    v3 s = V(0, 0, 0);
+    for (int i = a; i < b; i++) s = add(s, c->P[i * N33 + k]);
+    return mul(s, 1.0 / (b - a));
+}
+
+/* Footprints far apart need the time to go from one to the next: where two
+ * of point k's contact runs (in one shot) lie farther apart over the floor
+ * than SWING_MPS covers in the frames between them, and the point moved in
+ * the picture between them (SWING_PICTURE; else the distance is BlazePose's
+ * depth drifting, not a step), the runs let go earlier and take hold
+ * later, by half the frames short each (keeping a frame of each): a foot
+ * BlazePose saw standing through most of its swing (toward the camera, the
+ * walk from the front: 3 frames between footprints 0.8 m apart, and the
+ * foot leapt 0.57 m in a frame) does not leap from one to the next. */
+static void space_footprints(const clip *c, int k, double body_px, uint8_t *on)
+{
+    double swing = SWING_MPS / c->fps; /* m a frame */
+    for (int a = 0; a < c->n;) {
+        if (!on[a]) { a++; continue; }
+        int b = a, d, e;
+        while (b < c->n && on[b]) b++;
+        for (d = b; d < c->n && !on[d]; d++) ;
+        if (d >= c->n) break;
+        for (e = d; e < c->n && on[e]; e++) ;
+        int cut = 0;
+        for (int i = b; i <= d; i++) cut |= c->cut[i];
+        v3 u = sub(run_mean(c, k, d, e), run_mean(c, k, a, b));
+        const float *x = c->px[(b - 1) * N33 + k], *y = c->px[d * N33 + k];
+        int moved = hypot(y[0] - x[0], y[1] - x[1]) > SWING_PICTURE * body_px;
+        int need = moved ? (int)ceil(hypot(u.x, u.z) / swing) - (d - b) : 0;
+        if (!cut && need > 0) {
+            int before = (need + 1) / 2, after = need / 2;
+            if (before > b - a - 1) before = b - a - 1;
+            if (after > e - d - 1) after = e - d - 1;
+            memset(on + b - before, 0, (size_t)before), memset(on + d, 0, (size_t)after);
+            d += after;
+        }
+        a = d;
+    }
+}
+
 void kire_fit_close_contact_gaps(uint8_t *on, int n, double fps)
 {
     for (int i = 1; i < n;) {
@@ -1088,12 +1139,16 @@ static int ease_frames(const clip *c, const uint8_t *on, int from, int dir, int 
 /* Correction that locks point k where on[] (anchor: its mean position over
  * each run, on the floor), eased in and out (ease_frames: at least `ramp`
  * frames, up to half the gap to the next run); its strength (0..1)
- * in wt, to be multiplied in. The lock lets go gradually as the point rises
+ * in wt, to be multiplied in. Where two runs' easings meet (a short swing),
+ * the frame takes their corrections' mean weighted by the easings, so the
+ * foot goes from one footprint to the next without a step (eased, eased_w:
+ * n each, work). The lock lets go gradually as the point rises
  * above the run's mean height (from 4 to 10 cm), so a foot that starts to
  * lift is released without a pop. */
-static void contact_correction(const clip *c, int k, const uint8_t *on, double floor_y, int ramp, v3 *corr, double *wt)
+static void contact_correction(const clip *c, int k, const uint8_t *on, double floor_y, int ramp, v3 *corr, double *wt,
+                               v3 *eased, double *eased_w)
 {
-    for (int i = 0; i < c->n; i++) corr[i] = V(0, 0, 0), wt[i] = 0;
+    for (int i = 0; i < c->n; i++) corr[i] = eased[i] = V(0, 0, 0), wt[i] = eased_w[i] = 0;
     for (int i = 0; i < c->n;) {
         if (!on[i]) { i++; continue; }
         int j = i;
@@ -1110,25 +1165,29 @@ static void contact_correction(const clip *c, int k, const uint8_t *on, double f
         for (int e = 0; e < 2; e++) { /* eased in before the run (e = 0) and out after it */
             int len = ease_frames(c, on, e ? j : i - 1, e ? 1 : -1, ramp);
             for (int r = 1; r <= len; r++) {
-                double u = 1 - (double)r / (len + 1), w = u * u * (3 - 2 * u), wb = wt[e ? j - 1 : i];
+                double u = 1 - (double)r / (len + 1), w = u * u * (3 - 2 * u) * wt[e ? j - 1 : i];
                 int f = e ? j - 1 + r : i - r;
-                if (f >= 0 && f < c->n && w * wb > wt[f]) corr[f] = corr[e ? j - 1 : i], wt[f] = w * wb;
+                if (f < 0 || f >= c->n || on[f]) continue;
+                eased[f] = add(eased[f], mul(corr[e ? j - 1 : i], w)), eased_w[f] += w;
             }
         }
         i = j;
     }
+    for (int f = 0; f < c->n; f++) /* between two runs, their corrections blended by their weights: no step */
+        if (!on[f] && eased_w[f] > 0) corr[f] = mul(eased[f], 1 / eased_w[f]), wt[f] = fmin(eased_w[f], 1);
 }
 
 /* One foot's corrections from its heel and toe contacts: `back` for the
- * ankle and heel, `front` for the toe; weight = the stronger contact's. */
+ * ankle and heel, `front` for the toe; weight = the stronger contact's.
+ * tmp: 3n v3s, wtmp: 3n doubles, work. */
 static void foot_correction(const clip *c, int side, const uint8_t *on_heel, const uint8_t *on_toe, int ramp, v3 *back,
                             v3 *front, double *weight, v3 *tmp, double *wtmp)
 {
     int n = c->n, heel = side ? KIRE_LM_RIGHT_HEEL : KIRE_LM_LEFT_HEEL, toe = side ? KIRE_LM_RIGHT_FOOT_INDEX : KIRE_LM_LEFT_FOOT_INDEX;
     v3 *ch = tmp, *ct = tmp + n;
     double *wh = wtmp, *wt = wtmp + n;
-    contact_correction(c, heel, on_heel, 0, ramp, ch, wh);
-    contact_correction(c, toe, on_toe, 0, ramp, ct, wt);
+    contact_correction(c, heel, on_heel, 0, ramp, ch, wh, tmp + 2 * n, wtmp + 2 * n);
+    contact_correction(c, toe, on_toe, 0, ramp, ct, wt, tmp + 2 * n, wtmp + 2 * n);
     for (int i = 0; i < n; i++) {
         double a = wh[i], b = wt[i], m = fmax(a, b);
         weight[i] = m;
@@ -1349,8 +1408,8 @@ static int plant_feet(clip *c, double leg_hz, double *buf)
 {
     int n = c->n, ramp = (int)lround(0.1 * c->fps), frames = 0;
     uint8_t *on = malloc((size_t)n * 4);
-    v3 *cor = malloc((size_t)n * 6 * sizeof *cor);
-    double *wt = malloc((size_t)n * 4 * sizeof *wt), *sw = malloc((size_t)n * 5 * sizeof *sw);
+    v3 *cor = malloc((size_t)n * 7 * sizeof *cor);
+    double *wt = malloc((size_t)n * 5 * sizeof *wt), *sw = malloc((size_t)n * 5 * sizeof *sw);
     if (!on || !cor || !wt || !sw) goto done;
     v3 *back = cor, *front = cor + 2 * n, *tmp = cor + 4 * n;
     double *weight = wt, *wtmp = wt + 2 * n;
@@ -1361,7 +1420,10 @@ static int plant_feet(clip *c, double leg_hz, double *buf)
     for (int side = 0; side < 2; side++) {
         const double *oh = vimg + 2 * (1 - side) * n, *ot = oh + n;
         for (int i = 0; i < n; i++) still[i] = fmin(oh[i], ot[i]);
-        for (int p = 2 * side; p < 2 * side + 2; p++) detect_contact(c, point[p], 0, vimg + p * n, still, on + p * n);
+        for (int p = 2 * side; p < 2 * side + 2; p++) {
+            detect_contact(c, point[p], 0, vimg + p * n, still, on + p * n);
+            space_footprints(c, point[p], body_px, on + p * n);
+        }
         for (int i = 0; i < n; i++) frames += on[2 * side * n + i];
     }
     for (int pass = 0; pass < 2; pass++) {

@@ -747,7 +747,8 @@ typedef struct kire_penetration {
 typedef struct kire_penetration_opts {
     double allow_m;           /* deepest contact left alone (default 0.01) */
     double clearance_m;       /* a pushed-out part ends this far off the surface (default 0.002) */
-    double ease_s;            /* the correction eases in and out over this (default 0.1) */
+    double ease_s;            /* the correction eases in and out over this, and is gone twice this from the frames
+                                 that are in (default 0.1) */
 } kire_penetration_opts;
 
 /* Fills o with the defaults above. */

@@ -535,8 +535,7 @@ static kire_status correction_field(double *raw, const unsigned char *own, int F
         wt[f] = fmin(wt[f], next - f);
     }
     for (int f = 0; f < F; f++) { /* whole within reach frames of one, nothing from twice that on */
-        double u = wt[f] <= reach ? 1 : fmax(0, 1 - (wt[f] - reach) / (reach + 1.0));
-        w[f] = (float)(u * u * (3 - 2 * u)), src[f] = f;
+        w[f] = (float)smoothstep(1 - (wt[f] - reach) / (reach + 1.0)), src[f] = f;
     }
     free(y);
     return KIRE_OK;

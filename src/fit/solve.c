@@ -1152,9 +1152,8 @@ static void contact_correction(const clip *c, int k, const uint8_t *on, double f
     for (int i = 0; i < c->n;) {
         if (!on[i]) { i++; continue; }
         int j = i;
-        v3 s = V(0, 0, 0);
-        while (j < c->n && on[j]) s = add(s, c->P[j * N33 + k]), j++;
-        v3 anchor = mul(s, 1.0 / (j - i));
+        while (j < c->n && on[j]) j++;
+        v3 anchor = run_mean(c, k, i, j);
         double h_run = anchor.y;
         anchor.y = floor_y + KIRE_HEEL_ABOVE_SOLE;
         for (int f = i; f < j; f++) {

@@ -198,7 +198,10 @@ for entry in "${signals[@]}"; do
   read -r sig cmd rest <<< "$entry"
   # shellcheck disable=SC2086
   (cd "$T" && exec "$KIRE" "$cmd" $rest -q) 2>/dev/null & pid=$!
-  sleep 1.2
+  # Signalled half a second in: the handlers are in place from main's start, and every command
+  # above runs longer (blocks on long_motion.bvh takes 1.2 s on a 2-core machine, where a
+  # signal at 1.2 s sometimes came after it had finished).
+  sleep 0.5
   t0=$(date +%s.%N)
   kill -"$sig" $pid; wait $pid; rc=$?
   el=$(awk -v s="$t0" -v e="$(date +%s.%N)" 'BEGIN { print e - s }')

@@ -576,6 +576,36 @@ static void test_fit_puts_back_a_lost_foot(void **state)
     kire_landmarks_free(&lm), kire_landmarks_free(&bad);
 }
 
+/* A standing person's left foot lost for 5 frames, as BlazePose loses a foot behind the other leg
+ * (the salsa at 35 degrees: seen at 0.02 to 0.3, thrown about 50 px a frame while it stood): its
+ * landmarks jump 0.1 to 0.3 m across and up to 0.3 m up and down at visibility 0.05. Bridged from
+ * the frame before to the frame after, every joint stays within 2 mm of the clean clip's (4.8 mm
+ * without: the smoothing and the lock only damp such jumps). */
+static void test_fit_bridges_a_lost_foot(void **state)
+{
+    (void)state;
+    kire_landmarks lm, bad;
+    make_standing_pair(&lm, &bad, 90);
+    static const double jump[5][2] = {{0.3, -0.2}, {-0.1, -0.25}, {0.25, 0.05}, {-0.2, -0.1}, {0.15, -0.3}}; /* m across, up */
+    const double px_m = 320 / tan(30 * M_PI / 180) / 3; /* px a metre, 3 m away */
+    for (int f = 40; f < 45; f++)
+        for (int k = 27; k <= 31; k += 2) {
+            float *w = &bad.world[((size_t)f * KIRE_POSE_N + k) * 3], *im = &bad.image[((size_t)f * KIRE_POSE_N + k) * 5];
+            w[0] += (float)jump[f - 40][0], w[1] -= (float)jump[f - 40][1];
+            im[0] += (float)(jump[f - 40][0] * px_m), im[1] -= (float)(jump[f - 40][1] * px_m), im[3] = 0.05f;
+        }
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&bad, NULL, &m1, &i1);
+    double worst = 0;
+    for (size_t i = 0; i < (size_t)m0.n_frames * KIRE_J_COUNT; i++) worst = fmax(worst, joint_dist(w0, w1, i));
+    print_message("a standing foot lost for 5 frames, its landmarks thrown about: any joint at most %.4f m off\n", worst);
+    assert_true(worst < 0.002);
+    free(w0), free(w1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&lm), kire_landmarks_free(&bad);
+}
+
 /* Frame f as BlazePose gets a person seen from the side wrong: the legs'
  * labels exchanged in the picture (which foot is forward), while its world
  * landmarks keep each leg on its own hip's side (each leg's points
@@ -1321,6 +1351,51 @@ static void test_fit_takes_time_between_footprints(void **state)
     kire_landmarks_free(&lm);
 }
 
+/* How far (m, over the floor) the left ankle strays from where it stood while the right leg kicks
+ * (0.8 to 1.2 s) and the left foot's landmarks, seen at `vis`, drift 15 cm up and 15 cm across toward
+ * it and back (in the picture and the world), as BlazePose's do for a standing foot lost behind the
+ * other leg (the salsa from the front: its points 45 px up and across with the stepping leg, 14 cm
+ * up in the world, seen at 0.2 to 0.5). */
+static double left_foot_strays(float vis)
+{
+    kire_landmarks lm;
+    make_in_place(&lm, 60, &g_kick, 0.8);
+    const double f_px = 320 / tan(30 * M_PI / 180) / 3; /* px a metre, 3 m away */
+    for (int f = 26; f < 38; f++)
+        for (int k = 27; k <= 31; k += 2) { /* 15 cm up and 15 cm across toward the right foot, and back */
+            double u = sin(M_PI * (f - 26) / 12.0);
+            float *im = &lm.image[((size_t)f * KIRE_POSE_N + k) * 5], *wo = &lm.world[((size_t)f * KIRE_POSE_N + k) * 3];
+            wo[0] -= (float)(0.15 * u), wo[1] -= (float)(0.15 * u);
+            im[0] -= (float)(0.15 * u * f_px), im[1] -= (float)(0.15 * u * f_px), im[3] = vis;
+        }
+    kire_motion m;
+    kire_fit_info fi;
+    float *w = fit_joints(&lm, NULL, &m, &fi);
+    const float *p0 = &w[((size_t)20 * KIRE_J_COUNT + KIRE_J_LFOOT) * 3];
+    double most = 0;
+    for (int f = 20; f < 44; f++) {
+        const float *p = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LFOOT) * 3];
+        most = fmax(most, hypot(p[0] - p0[0], p[2] - p0[2]));
+    }
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+    return most;
+}
+
+/* A planted foot that BlazePose stops seeing while the other foot is off the floor stays where it
+ * stood (0.2 mm; 17.9 without the hold, let go as its landmarks rose); seen, the same drift is a
+ * step and the foot goes with it (57 mm). */
+static void test_fit_holds_an_unseen_planted_foot(void **state)
+{
+    (void)state;
+    double unseen = left_foot_strays(0.45f), seen = left_foot_strays(0.99f);
+    print_message("right kick, the standing left foot's landmarks drifting with it: the ankle strays %.1f mm seen at 0.45, "
+                  "%.1f mm seen at 0.99\n", 1000 * unseen, 1000 * seen);
+    assert_true(unseen < 0.005);
+    assert_true(seen > 0.03);
+}
+
 static void test_fit_swinging_foot_toward_camera(void **state)
 {
     (void)state;
@@ -1482,6 +1557,7 @@ int main(void)
         cmocka_unit_test(test_fit_repairs_swaps_and_flips),
         cmocka_unit_test(test_fit_relabels_lost_legs),
         cmocka_unit_test(test_fit_puts_back_a_lost_foot),
+        cmocka_unit_test(test_fit_bridges_a_lost_foot),
         cmocka_unit_test(test_fit_puts_back_legs_exchanged_front_to_back),
         cmocka_unit_test(test_fit_turns_back_facing_flips),
         cmocka_unit_test(test_fit_turns_back_mirrored_facing),
@@ -1497,6 +1573,7 @@ int main(void)
         cmocka_unit_test(test_fit_plants_feet_and_keeps_jumps),
         cmocka_unit_test(test_fit_swinging_foot_toward_camera),
         cmocka_unit_test(test_fit_takes_time_between_footprints),
+        cmocka_unit_test(test_fit_holds_an_unseen_planted_foot),
         cmocka_unit_test(test_fit_closes_one_frame_contact_gaps),
         cmocka_unit_test(test_fit_swings_from_footprint_to_footprint),
         cmocka_unit_test(test_fit_keeps_toes_over_the_floor),

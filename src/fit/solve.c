@@ -7,7 +7,8 @@
  * Stages, in order (each a small function over whole arrays):
  *  1. camera-frame points: the image landmarks and the metric world
  *     landmarks (hip-relative);
- *  2. left/right repair (within each shot: cuts.c finds where the person
+ *  2. a landmark lost for a frame put back, a foot lost for a few frames
+ *     bridged; left/right repair (within each shot: cuts.c finds where the person
  *     jumps across the picture, and no stage below smooths across a cut):
  *     stretches where the body turns half round between two frames (faster
  *     than anyone turns: BlazePose mistaking front for back) are turned
@@ -31,7 +32,8 @@
  *     the turn that was BlazePose's lean;
  *  5. the floor from the feet's lowest points, each shot on its own (a cut
  *     can move the camera, or find someone else on higher ground); heel and
- *     toe contacts with hysteresis, none across a cut; planted feet locked
+ *     toe contacts with hysteresis, none across a cut, a planted foot that
+ *     BlazePose stops seeing held while the other is off the floor; planted feet locked
  *     where they stand and on the floor, the correction eased in and out
  *     and smoothed (no jolt where a lock starts or ends); no foot below the
  *     floor; each shot turned and moved over the floor to go on from where
@@ -94,6 +96,20 @@ static int is_shoulder(int k)
  * the walk's acceleration error fell 7.29 -> 6.71 mm/frame^2. */
 #define SWING_MPS 6.0
 #define SWING_PICTURE 0.04
+/* A planted foot seen at under HOLD_SEEN (any of ankle, heel and toe, on the frame or the next two)
+ * while the other foot is off the floor stays planted (hold_unseen): in its run it is not let go as
+ * its landmark rises (CONTACT_UNSEEN), and where its run ends it is held on (CONTACT_HELD, not
+ * counted in its footprint) for up to HOLD_MAX_S while its footprint lies within HOLD_REACH of the
+ * leg's length from its hip. The salsa from the front: its standing right foot, lost behind the
+ * stepping left at 0.2 to 0.5, went 45 px up and across with it, 14 cm up in the world, and slid
+ * 430 mm over 40 frames (the clip's slide 4.00 -> 2.76 mm/frame); at 0.4 or 0.6, a reach of 0.9
+ * or 1.2, or 0.5 s, the 17 ground-truth clips' figures are the same within 0.1; held whatever the
+ * other foot does, the walk from the front slid more (7.0 -> 7.6) and the salsa at 35 degrees too. */
+#define HOLD_SEEN 0.5
+#define HOLD_REACH 1.0
+#define HOLD_MAX_S 1.0
+#define CONTACT_UNSEEN 2
+#define CONTACT_HELD 3
 /* Spread of the footprints (m) from which the floor's slope is trusted at all, and wholly. */
 #define FLOOR_SPREAD_MIN 0.5
 #define FLOOR_SPREAD_FULL 1.0
@@ -153,6 +169,15 @@ static int is_shoulder(int k)
  * in the picture and the world (repair_spikes). */
 #define SPIKE_BODY 0.15
 #define SPIKE_SEEN 0.5
+/* A foot seen at under LOST_SEEN (its three points' mean), for up to LOST_MAX_S between frames
+ * where it is seen at SPIKE_SEEN or more, is lost: it goes straight from one to the other
+ * (bridge_lost_feet). The salsa at 35 degrees: its left foot, at 0.02 to 0.3 for 5 frames,
+ * thrown about 50 px a frame while it landed (slide 4.22 -> 3.13 mm/frame). From 0.1 to 0.2 the
+ * 17 ground-truth clips' figures are the same within 0.03 mm; at 0.05 the salsa's foot is left as
+ * it came, at 0.3 the walk from the side, whose far foot is seen at 0.3 to 0.6 all through, had its
+ * legs' labels swapped on 4 frames and slid 13.7 mm/frame. */
+#define LOST_SEEN 0.15
+#define LOST_MAX_S 0.2
 
 static const int swap_pairs[16][2] = {{1, 4}, {2, 5}, {3, 6}, {7, 8}, {9, 10}, {11, 12}, {13, 14}, {15, 16},
                                       {17, 18}, {19, 20}, {21, 22}, {23, 24}, {25, 26}, {27, 28}, {29, 30}, {31, 32}};
@@ -392,6 +417,44 @@ static int limbs_apart(const clip *c, int group, int i, double body_px)
         d += hypot(l[0] - r[0], l[1] - r[1]);
     }
     return d / m / body_px >= LIMB_APART;
+}
+
+/* A foot's mean visibility on frame i (ankle, heel, toe), or -1 where the person is missing. */
+static double foot_seen(const clip *c, int i, const int foot[3])
+{
+    return c->present[i] ? (c->vis[i * N33 + foot[0]] + c->vis[i * N33 + foot[1]] + c->vis[i * N33 + foot[2]]) / 3 : -1;
+}
+
+/* A foot lost on frames [a, b) (seen at under LOST_SEEN at a and under SPIKE_SEEN through to b,
+ * at SPIKE_SEEN or more on frames a - 1 and b; no cut between; at most LOST_MAX_S) goes straight
+ * from where it was seen last to where it is seen next, in the picture and the world: BlazePose's
+ * guess there throws it about (the salsa at 35 degrees: the left foot, seen at 0.02 to 0.3, 50 px
+ * a frame for 5 frames while it stood). Hands are left as they came: a lost hand is often a fast
+ * one (the kick: bridged, its arm's acceleration error rose). */
+static void bridge_lost_feet(clip *c)
+{
+    static const int feet[2][3] = {{KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_HEEL, KIRE_LM_LEFT_FOOT_INDEX},
+                                   {KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_HEEL, KIRE_LM_RIGHT_FOOT_INDEX}};
+    int most = (int)lround(LOST_MAX_S * c->fps);
+    for (int side = 0; side < 2; side++)
+        for (int a = 1; a < c->n; a++) {
+            double s = foot_seen(c, a, feet[side]);
+            if (s < 0 || s >= LOST_SEEN || foot_seen(c, a - 1, feet[side]) < SPIKE_SEEN) continue;
+            int b = a, cut = 0;
+            while (b < c->n && b - a <= most && (s = foot_seen(c, b, feet[side])) >= 0 && s < SPIKE_SEEN) cut |= c->cut[b++];
+            if (b >= c->n || b - a > most || foot_seen(c, b, feet[side]) < SPIKE_SEEN || (cut | c->cut[b])) continue;
+            for (int j = 0; j < 3; j++) {
+                int q = feet[side][j];
+                const float *x0 = c->px[(a - 1) * N33 + q], *x1 = c->px[b * N33 + q];
+                for (int i = a; i < b; i++) {
+                    double u = (double)(i - a + 1) / (b - a + 1);
+                    c->px[i * N33 + q][0] = (float)(x0[0] + u * (x1[0] - x0[0]));
+                    c->px[i * N33 + q][1] = (float)(x0[1] + u * (x1[1] - x0[1]));
+                    c->P[i * N33 + q] = lerp3(c->P[(a - 1) * N33 + q], c->P[b * N33 + q], u);
+                }
+            }
+            a = b;
+        }
 }
 
 /* Stage 1b. Every landmark that leaves for one frame and comes back, seen
@@ -1064,11 +1127,13 @@ static void detect_contact(const clip *c, int k, double floor_y, const double *v
 }
 
 /* The mean place (world) of point k over on[a..b). */
-static v3 run_mean(const clip *c, int k, int a, int b)
+static v3 run_mean(const clip *c, int k, const uint8_t *on, int a, int b)
 {
     v3 s = V(0, 0, 0);
-    for (int i = a; i < b; i++) s = add(s, c->P[i * N33 + k]);
-    return mul(s, 1.0 / (b - a));
+    int m = 0;
+    for (int i = a; i < b; i++)
+        if (on[i] != CONTACT_HELD) s = add(s, c->P[i * N33 + k]), m++;
+    return m ? mul(s, 1.0 / m) : c->P[a * N33 + k];
 }
 
 /* Footprints far apart need the time to go from one to the next: where two
@@ -1092,7 +1157,7 @@ static void space_footprints(const clip *c, int k, double body_px, uint8_t *on)
         for (e = d; e < c->n && on[e]; e++) ;
         int cut = 0;
         for (int i = b; i <= d; i++) cut |= c->cut[i];
-        v3 u = sub(run_mean(c, k, d, e), run_mean(c, k, a, b));
+        v3 u = sub(run_mean(c, k, on, d, e), run_mean(c, k, on, a, b));
         const float *x = c->px[(b - 1) * N33 + k], *y = c->px[d * N33 + k];
         int moved = hypot(y[0] - x[0], y[1] - x[1]) > SWING_PICTURE * body_px;
         int need = moved ? (int)ceil(hypot(u.x, u.z) / swing) - (d - b) : 0;
@@ -1104,6 +1169,63 @@ static void space_footprints(const clip *c, int k, double body_px, uint8_t *on)
             d += after;
         }
         a = d;
+    }
+}
+
+/* A point of the foot on `side` is seen at under HOLD_SEEN on frame i or one of the next two. */
+static int unseen_soon(const clip *c, int i, int side)
+{
+    static const int foot[2][3] = {{KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_HEEL, KIRE_LM_LEFT_FOOT_INDEX},
+                                   {KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_HEEL, KIRE_LM_RIGHT_FOOT_INDEX}};
+    for (int j = i; j <= i + 2 && j < c->n; j++)
+        for (int p = 0; p < 3; p++)
+            if (c->present[j] && c->vis[j * N33 + foot[side][p]] < HOLD_SEEN) return 1;
+    return 0;
+}
+
+/* Length (m) from hip to point k through knee and ankle: the median over the clip. */
+static double leg_reach(const clip *c, int side, int k, double *buf)
+{
+    int hip = side ? KIRE_LM_RIGHT_HIP : KIRE_LM_LEFT_HIP, knee = side ? KIRE_LM_RIGHT_KNEE : KIRE_LM_LEFT_KNEE,
+        ank = side ? KIRE_LM_RIGHT_ANKLE : KIRE_LM_LEFT_ANKLE, m = 0;
+    for (int i = 0; i < c->n; i++) {
+        if (!c->present[i]) continue;
+        const v3 *q = c->P + (size_t)i * N33;
+        buf[m++] = len(sub(q[hip], q[knee])) + len(sub(q[knee], q[ank])) + len(sub(q[ank], q[k]));
+    }
+    if (!m) return 1;
+    qsort(buf, (size_t)m, sizeof *buf, cmpd);
+    return buf[m / 2];
+}
+
+/* A planted point that BlazePose does not see (visibility under HOLD_SEEN on the frame or one of the
+ * next two) while the other foot is off the floor (no one stands on neither) stays planted: in its
+ * run it is not let go as its landmark rises, and it is not left out of the footprint; where its run
+ * ends it is held on while that lasts and its footprint lies within the leg's reach of its hip, for
+ * up to HOLD_MAX_S (CONTACT_HELD). An unseen landmark is a guess, and behind the other leg it drifts
+ * with it (the salsa from the front: the standing foot 45 px up and across with the stepping one). */
+static void hold_unseen(const clip *c, const int point[4], uint8_t *on, double *buf)
+{
+    int n = c->n, most = (int)lround(HOLD_MAX_S * c->fps);
+    for (int p = 0; p < 4; p++) {
+        int side = p / 2, k = point[p], hip = side ? KIRE_LM_RIGHT_HIP : KIRE_LM_LEFT_HIP;
+        const uint8_t *oh = on + 2 * (1 - side) * n, *ot = oh + n;
+        uint8_t *o = on + p * n;
+        double reach = HOLD_REACH * leg_reach(c, side, k, buf);
+#define UNSEEN(i) (!c->cut[i] && c->present[i] && !oh[i] && !ot[i] && unseen_soon(c, i, side))
+        for (int a = 0; a < n;) {
+            if (!o[a]) { a++; continue; }
+            int b = a;
+            while (b < n && o[b]) b++;
+            for (int i = a; i < b; i++)
+                if (UNSEEN(i)) o[i] = CONTACT_UNSEEN;
+            v3 foot = run_mean(c, k, o, a, b);
+            int i = b;
+            while (i < n && i - b < most && UNSEEN(i) && (i + 2 >= n || !o[i + 2]) && len(sub(c->P[i * N33 + hip], foot)) <= reach)
+                o[i++] = CONTACT_HELD;
+            a = i;
+        }
+#undef UNSEEN
     }
 }
 
@@ -1153,12 +1275,12 @@ static void contact_correction(const clip *c, int k, const uint8_t *on, double f
         if (!on[i]) { i++; continue; }
         int j = i;
         while (j < c->n && on[j]) j++;
-        v3 anchor = run_mean(c, k, i, j);
+        v3 anchor = run_mean(c, k, on, i, j);
         double h_run = anchor.y;
         anchor.y = floor_y + KIRE_HEEL_ABOVE_SOLE;
         for (int f = i; f < j; f++) {
             v3 d = sub(anchor, c->P[f * N33 + k]);
-            double w = clamp01((0.10 - (c->P[f * N33 + k].y - h_run)) / 0.06);
+            double w = on[f] >= CONTACT_UNSEEN ? 1 : clamp01((0.10 - (c->P[f * N33 + k].y - h_run)) / 0.06);
             corr[f] = d, wt[f] = w;
         }
         for (int e = 0; e < 2; e++) { /* eased in before the run (e = 0) and out after it */
@@ -1419,12 +1541,12 @@ static int plant_feet(clip *c, double leg_hz, double *buf)
     for (int side = 0; side < 2; side++) {
         const double *oh = vimg + 2 * (1 - side) * n, *ot = oh + n;
         for (int i = 0; i < n; i++) still[i] = fmin(oh[i], ot[i]);
-        for (int p = 2 * side; p < 2 * side + 2; p++) {
-            detect_contact(c, point[p], 0, vimg + p * n, still, on + p * n);
-            space_footprints(c, point[p], body_px, on + p * n);
-        }
-        for (int i = 0; i < n; i++) frames += on[2 * side * n + i];
+        for (int p = 2 * side; p < 2 * side + 2; p++) detect_contact(c, point[p], 0, vimg + p * n, still, on + p * n);
     }
+    hold_unseen(c, point, on, buf);
+    for (int p = 0; p < 4; p++) space_footprints(c, point[p], body_px, on + p * n);
+    for (int side = 0; side < 2; side++)
+        for (int i = 0; i < n; i++) frames += on[2 * side * n + i] != 0;
     for (int pass = 0; pass < 2; pass++) {
         for (int side = 0; side < 2; side++)
             foot_correction(c, side, on + 2 * side * n, on + (2 * side + 1) * n, ramp, back + side * n, front + side * n,
@@ -1509,6 +1631,7 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     }
     /* Stage 2 on hip-relative points (the root is not solved yet). */
     repair_spikes(&c, body_pixels(&c, buf));
+    bridge_lost_feet(&c);
     fi->swaps_repaired = relabel_facing(&c, buf);
     fi->swaps_repaired += relabel_legs(&c, body_pixels(&c, buf));
     fi->swaps_repaired += repair_swaps(&c, buf);

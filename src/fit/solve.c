@@ -179,6 +179,10 @@ static int is_shoulder(int k)
 #define LOST_SEEN 0.15
 #define LOST_MAX_S 0.2
 
+/* Each foot's points: ankle, heel, toe (left, right). */
+static const int foot_points[2][3] = {{KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_HEEL, KIRE_LM_LEFT_FOOT_INDEX},
+                                      {KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_HEEL, KIRE_LM_RIGHT_FOOT_INDEX}};
+
 static const int swap_pairs[16][2] = {{1, 4}, {2, 5}, {3, 6}, {7, 8}, {9, 10}, {11, 12}, {13, 14}, {15, 16},
                                       {17, 18}, {19, 20}, {21, 22}, {23, 24}, {25, 26}, {27, 28}, {29, 30}, {31, 32}};
 /* Limb groups that swap on their own, as ranges of swap_pairs. */
@@ -433,8 +437,7 @@ static double foot_seen(const clip *c, int i, const int foot[3])
  * one (the kick: bridged, its arm's acceleration error rose). */
 static void bridge_lost_feet(clip *c)
 {
-    static const int feet[2][3] = {{KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_HEEL, KIRE_LM_LEFT_FOOT_INDEX},
-                                   {KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_HEEL, KIRE_LM_RIGHT_FOOT_INDEX}};
+    const int (*feet)[3] = foot_points;
     int most = (int)lround(LOST_MAX_S * c->fps);
     for (int side = 0; side < 2; side++)
         for (int a = 1; a < c->n; a++) {
@@ -1175,12 +1178,17 @@ static void space_footprints(const clip *c, int k, double body_px, uint8_t *on)
 /* A point of the foot on `side` is seen at under HOLD_SEEN on frame i or one of the next two. */
 static int unseen_soon(const clip *c, int i, int side)
 {
-    static const int foot[2][3] = {{KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_HEEL, KIRE_LM_LEFT_FOOT_INDEX},
-                                   {KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_HEEL, KIRE_LM_RIGHT_FOOT_INDEX}};
     for (int j = i; j <= i + 2 && j < c->n; j++)
         for (int p = 0; p < 3; p++)
-            if (c->present[j] && c->vis[j * N33 + foot[side][p]] < HOLD_SEEN) return 1;
+            if (c->present[j] && c->vis[j * N33 + foot_points[side][p]] < HOLD_SEEN) return 1;
     return 0;
+}
+
+/* hold_unseen's test on frame i: the foot on `side` unseen soon while the other foot's heel and toe
+ * (other_heel, other_toe: their contacts) are both off the floor, within one shot. */
+static int unseen_while_off(const clip *c, int i, int side, const uint8_t *other_heel, const uint8_t *other_toe)
+{
+    return !c->cut[i] && c->present[i] && !other_heel[i] && !other_toe[i] && unseen_soon(c, i, side);
 }
 
 /* Length (m) from hip to point k through knee and ankle: the median over the clip. */
@@ -1212,20 +1220,19 @@ static void hold_unseen(const clip *c, const int point[4], uint8_t *on, double *
         const uint8_t *oh = on + 2 * (1 - side) * n, *ot = oh + n;
         uint8_t *o = on + p * n;
         double reach = HOLD_REACH * leg_reach(c, side, k, buf);
-#define UNSEEN(i) (!c->cut[i] && c->present[i] && !oh[i] && !ot[i] && unseen_soon(c, i, side))
         for (int a = 0; a < n;) {
             if (!o[a]) { a++; continue; }
             int b = a;
             while (b < n && o[b]) b++;
             for (int i = a; i < b; i++)
-                if (UNSEEN(i)) o[i] = CONTACT_UNSEEN;
+                if (unseen_while_off(c, i, side, oh, ot)) o[i] = CONTACT_UNSEEN;
             v3 foot = run_mean(c, k, o, a, b);
             int i = b;
-            while (i < n && i - b < most && UNSEEN(i) && (i + 2 >= n || !o[i + 2]) && len(sub(c->P[i * N33 + hip], foot)) <= reach)
+            while (i < n && i - b < most && unseen_while_off(c, i, side, oh, ot) && (i + 2 >= n || !o[i + 2]) &&
+                   len(sub(c->P[i * N33 + hip], foot)) <= reach)
                 o[i++] = CONTACT_HELD;
             a = i;
         }
-#undef UNSEEN
     }
 }
 

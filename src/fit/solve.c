@@ -7,15 +7,17 @@
  * Stages, in order (each a small function over whole arrays):
  *  1. camera-frame points: the image landmarks and the metric world
  *     landmarks (hip-relative);
- *  2. a landmark lost for a frame put back, a foot lost for a few frames
- *     bridged; left/right repair (within each shot: cuts.c finds where the person
- *     jumps across the picture, and no stage below smooths across a cut):
+ *  2. a landmark lost for a frame put back; left/right repair (within each
+ *     shot: cuts.c finds where the person jumps across the picture, and no
+ *     stage below smooths across a cut):
  *     stretches where the body turns half round between two frames (faster
  *     than anyone turns: BlazePose mistaking front for back) are turned
  *     back; stretches where BlazePose exchanged the legs' labels (told
  *     from where the feet were in the picture, wherever they lie apart)
  *     are exchanged back; then a limb (or the whole body) whose
- *     labels swapped since the previous frame is swapped back; the world's
+ *     labels swapped since the previous frame is swapped back; a foot lost
+ *     for a few frames bridged from where it was seen to where it is seen
+ *     next; the world's
  *     up as the camera sees it, from the body's mean ankles-to-shoulders
  *     direction; each frame's root from a pinhole fit of the image
  *     landmarks against the world landmarks;
@@ -434,7 +436,9 @@ static double foot_seen(const clip *c, int i, const int foot[3])
  * from where it was seen last to where it is seen next, in the picture and the world: BlazePose's
  * guess there throws it about (the salsa at 35 degrees: the left foot, seen at 0.02 to 0.3, 50 px
  * a frame for 5 frames while it stood). Hands are left as they came: a lost hand is often a fast
- * one (the kick: bridged, its arm's acceleration error rose). */
+ * one (the kick: bridged, its arm's acceleration error rose). After the left/right repair, which
+ * reads the landmarks as they came: bridged before it, the kick from the front (heavy model) had
+ * its legs' labels exchanged on 59 frames. */
 static void bridge_lost_feet(clip *c)
 {
     const int (*feet)[3] = foot_points;
@@ -1638,10 +1642,10 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     }
     /* Stage 2 on hip-relative points (the root is not solved yet). */
     repair_spikes(&c, body_pixels(&c, buf));
-    bridge_lost_feet(&c);
     fi->swaps_repaired = relabel_facing(&c, buf);
     fi->swaps_repaired += relabel_legs(&c, body_pixels(&c, buf));
     fi->swaps_repaired += repair_swaps(&c, buf);
+    bridge_lost_feet(&c);
     v3 up = o->upright ? upright_axis(&c) : V(0, -1, 0);
     solve_roots(&c, root, w);
     /* Stage 3: the roots placed, then the pull to the rays, the arms along them. */

@@ -33,6 +33,9 @@ static double g_elbow = 0.7;  /* radians: the waving left arm's elbow bend */
 static double g_knee_hz = 0.5; /* Hz: the right knee's bend and straightening */
 static double g_step = -1;    /* s: when the right foot steps in beside the left (in 0.1 s, to 6 cm from it), to step back out 0.3 s later; < 0 none */
 
+/* Pixels a metre spans at the person's 3 m (make_landmarks' camera). */
+static double px_a_metre(void) { return 320 / tan(30 * M_PI / 180) / 3; }
+
 static void make_landmarks(kire_landmarks *lm, int n)
 {
     memset(lm, 0, sizeof *lm);
@@ -587,7 +590,7 @@ static void test_fit_bridges_a_lost_foot(void **state)
     kire_landmarks lm, bad;
     make_standing_pair(&lm, &bad, 90);
     static const double jump[5][2] = {{0.3, -0.2}, {-0.1, -0.25}, {0.25, 0.05}, {-0.2, -0.1}, {0.15, -0.3}}; /* m across, up */
-    const double px_m = 320 / tan(30 * M_PI / 180) / 3; /* px a metre, 3 m away */
+    const double px_m = px_a_metre();
     for (int f = 40; f < 45; f++)
         for (int k = 27; k <= 31; k += 2) {
             float *w = &bad.world[((size_t)f * KIRE_POSE_N + k) * 3], *im = &bad.image[((size_t)f * KIRE_POSE_N + k) * 5];
@@ -1360,7 +1363,7 @@ static double left_foot_strays(float vis)
 {
     kire_landmarks lm;
     make_in_place(&lm, 60, &g_kick, 0.8);
-    const double f_px = 320 / tan(30 * M_PI / 180) / 3; /* px a metre, 3 m away */
+    const double f_px = px_a_metre();
     for (int f = 26; f < 38; f++)
         for (int k = 27; k <= 31; k += 2) { /* 15 cm up and 15 cm across toward the right foot, and back */
             double u = sin(M_PI * (f - 26) / 12.0);

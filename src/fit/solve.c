@@ -425,10 +425,11 @@ static int limbs_apart(const clip *c, int group, int i, double body_px)
     return d / m / body_px >= LIMB_APART;
 }
 
-/* A foot's mean visibility on frame i (ankle, heel, toe), or -1 where the person is missing. */
-static double foot_seen(const clip *c, int i, const int foot[3])
+/* The mean visibility of the foot on `side` on frame i (ankle, heel, toe), or -1 where the person is missing. */
+static double foot_seen(const clip *c, int i, int side)
 {
-    return c->present[i] ? (c->vis[i * N33 + foot[0]] + c->vis[i * N33 + foot[1]] + c->vis[i * N33 + foot[2]]) / 3 : -1;
+    const int *f = foot_points[side];
+    return c->present[i] ? (c->vis[i * N33 + f[0]] + c->vis[i * N33 + f[1]] + c->vis[i * N33 + f[2]]) / 3 : -1;
 }
 
 /* A foot lost on frames [a, b) (seen at under LOST_SEEN at a and under SPIKE_SEEN through to b,
@@ -441,17 +442,16 @@ static double foot_seen(const clip *c, int i, const int foot[3])
  * its legs' labels exchanged on 59 frames. */
 static void bridge_lost_feet(clip *c)
 {
-    const int (*feet)[3] = foot_points;
     int most = (int)lround(LOST_MAX_S * c->fps);
     for (int side = 0; side < 2; side++)
         for (int a = 1; a < c->n; a++) {
-            double s = foot_seen(c, a, feet[side]);
-            if (s < 0 || s >= LOST_SEEN || foot_seen(c, a - 1, feet[side]) < SPIKE_SEEN) continue;
+            double s = foot_seen(c, a, side);
+            if (s < 0 || s >= LOST_SEEN || foot_seen(c, a - 1, side) < SPIKE_SEEN) continue;
             int b = a, cut = 0;
-            while (b < c->n && b - a <= most && (s = foot_seen(c, b, feet[side])) >= 0 && s < SPIKE_SEEN) cut |= c->cut[b++];
-            if (b >= c->n || b - a > most || foot_seen(c, b, feet[side]) < SPIKE_SEEN || (cut | c->cut[b])) continue;
+            while (b < c->n && b - a <= most && (s = foot_seen(c, b, side)) >= 0 && s < SPIKE_SEEN) cut |= c->cut[b++];
+            if (b >= c->n || b - a > most || foot_seen(c, b, side) < SPIKE_SEEN || (cut | c->cut[b])) continue;
             for (int j = 0; j < 3; j++) {
-                int q = feet[side][j];
+                int q = foot_points[side][j];
                 const float *x0 = c->px[(a - 1) * N33 + q], *x1 = c->px[b * N33 + q];
                 for (int i = a; i < b; i++) {
                     double u = (double)(i - a + 1) / (b - a + 1);

@@ -180,6 +180,23 @@ static int is_shoulder(int k)
  * legs' labels swapped on 4 frames and slid 13.7 mm/frame. */
 #define LOST_SEEN 0.15
 #define LOST_MAX_S 0.2
+/* A contact run whose point stands still for STEP_WINDOW_S (s) before and after a frame, in two
+ * places STEP_PICTURE body heights apart in the picture (each place's spread under STEP_STILL of
+ * that) and STEP_WORLD metres apart over the floor, is two footprints (split_steps); the foot must
+ * be seen (SPIKE_SEEN) and stand STEP_APART body heights from the other foot in the picture around
+ * the step, and the other foot must not step further at the same time. The MMD dance's footwork
+ * (small steps, shuffles, pivots under the let-go height): its left foot planted 120 frames through
+ * ten true contacts; PA-MPJPE 65.6 -> 60.5 mm from the front, the treadmill walks 9-11 mm less, 100
+ * steps found on the 17 ground-truth clips, 3 within a true contact. Over 0.03-0.06 body heights,
+ * 0.05-0.12 m, 0.2-0.33 s and 0.02-0.06 the 17 clips' mean PA-MPJPE stays within 0.6 mm and their
+ * mean foot sliding within 0.1 mm/frame; the spread is what tells a step from a foot BlazePose
+ * drags about (at 0.2 half the steps are missed, at 0.4 the sliding rises, at 1 by 0.5 mm/frame). */
+#define STEP_WINDOW_S 0.25
+#define STEP_MIN_S 0.1
+#define STEP_PICTURE 0.04
+#define STEP_STILL 0.3
+#define STEP_WORLD 0.08
+#define STEP_APART 0.03
 
 /* Each foot's points: ankle, heel, toe (left, right). */
 static const int foot_points[2][3] = {{KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_HEEL, KIRE_LM_LEFT_FOOT_INDEX},
@@ -1240,6 +1257,102 @@ static void hold_unseen(const clip *c, const int point[4], uint8_t *on, double *
     }
 }
 
+
+/* Mean image place (px) of point k over frames [a, b). */
+static void px_mean(const clip *c, int k, int a, int b, double out[2])
+{
+    out[0] = out[1] = 0;
+    for (int i = a; i < b; i++) out[0] += c->px[i * N33 + k][0], out[1] += c->px[i * N33 + k][1];
+    out[0] /= (b - a), out[1] /= (b - a);
+}
+
+/* Mean distance (px) of point k over [a, b) from place m. */
+static double px_spread(const clip *c, int k, int a, int b, const double m[2])
+{
+    double s = 0;
+    for (int i = a; i < b; i++) s += hypot(c->px[i * N33 + k][0] - m[0], c->px[i * N33 + k][1] - m[1]);
+    return s / (b - a);
+}
+
+/* Whether, on frames [a, b), the foot on `side` is seen (every point at SPIKE_SEEN or more) and lies
+ * apart from the other foot in the picture (STEP_APART body heights, ankle to ankle). */
+static int step_seen(const clip *c, int side, int a, int b, double body_px)
+{
+    int ank = foot_points[side][0], other = foot_points[1 - side][0];
+    for (int i = a < 0 ? 0 : a; i < b && i < c->n; i++) {
+        if (!c->present[i] || c->cut[i]) return 0;
+        for (int p = 0; p < 3; p++)
+            if (c->vis[i * N33 + foot_points[side][p]] < SPIKE_SEEN) return 0;
+        const float *x = c->px[i * N33 + ank], *y = c->px[i * N33 + other];
+        if (hypot(x[0] - y[0], x[1] - y[1]) < STEP_APART * body_px) return 0;
+    }
+    return 1;
+}
+
+/* The frames of point k's run about frame s: up to w either side, within its run (on). */
+static void step_window(const uint8_t *on, int n, int s, int w, int *lo, int *hi)
+{
+    *lo = s, *hi = s + 1;
+    while (*lo > 0 && *lo > s - w && on[*lo - 1]) (*lo)--;
+    while (*hi < n && *hi <= s + w && on[*hi]) (*hi)++;
+}
+
+/* How far (body heights) point k steps in the picture at frame s of its run: from its mean place
+ * over the window's frames before s to that after (at least m frames each), each place standing
+ * still (its spread under STEP_STILL of the distance), STEP_WORLD apart over the floor, the foot
+ * seen and apart from the other (step_seen); 0 where it does not step. */
+static double step_at(const clip *c, int k, int side, const uint8_t *on, int s, int w, int m, double body_px)
+{
+    int lo, hi;
+    step_window(on, c->n, s, w, &lo, &hi);
+    if (s - lo < m || hi - (s + 1) < m) return 0;
+    double u[2], v[2];
+    px_mean(c, k, lo, s, u), px_mean(c, k, s + 1, hi, v);
+    double apart = hypot(u[0] - v[0], u[1] - v[1]);
+    if (apart < STEP_PICTURE * body_px || px_spread(c, k, lo, s, u) >= STEP_STILL * apart ||
+        px_spread(c, k, s + 1, hi, v) >= STEP_STILL * apart)
+        return 0;
+    v3 d = sub(run_mean(c, k, on, s + 1, hi), run_mean(c, k, on, lo, s));
+    return hypot(d.x, d.z) >= STEP_WORLD && step_seen(c, side, s - 3, s + 3, body_px) ? apart / body_px : 0;
+}
+
+/* Point k's run let go at its step at frame s and on the frames about it that lie near neither
+ * place (farther than STEP_STILL of the step from both): the foot on its way. */
+static void let_go_step(const clip *c, int k, uint8_t *on, int s, int w)
+{
+    int lo, hi;
+    step_window(on, c->n, s, w, &lo, &hi);
+    double u[2], v[2];
+    px_mean(c, k, lo, s, u), px_mean(c, k, s + 1, hi, v);
+    double near = STEP_STILL * hypot(u[0] - v[0], u[1] - v[1]);
+    on[s] = 0;
+    for (int j = s - 1; j > lo && hypot(c->px[j * N33 + k][0] - u[0], c->px[j * N33 + k][1] - u[1]) > near; j--) on[j] = 0;
+    for (int j = s + 1; j < hi - 1 && hypot(c->px[j * N33 + k][0] - v[0], c->px[j * N33 + k][1] - v[1]) > near; j++) on[j] = 0;
+}
+
+/* A contact run in which the foot stands in two places is two footprints: a small step that never
+ * lifts the foot to the let-go height, a shuffle, a pivot (STEP_WINDOW_S and after). Each point's
+ * steps (step_at) are found first; one is taken where it is the largest within the window, and the
+ * other foot steps less there (a foot that moves while the other steps is BlazePose's drag: Kire's
+ * figure's planted left foot, 0.05 body heights as the right one stepped 0.08). buf: 6n doubles. */
+static void split_steps(const clip *c, const int point[4], double body_px, uint8_t *on, double *buf)
+{
+    int n = c->n, w = (int)lround(STEP_WINDOW_S * c->fps), m = (int)ceil(STEP_MIN_S * c->fps);
+    double *step = buf, *foot = buf + 4 * (size_t)n;
+    for (int p = 0; p < 4; p++)
+        for (int s = 0; s < n; s++) step[p * n + s] = on[p * n + s] ? step_at(c, point[p], p / 2, on + p * n, s, w, m, body_px) : 0;
+    for (int i = 0; i < 2 * n; i++) foot[i] = fmax(step[(i / n) * 2 * n + i % n], step[((i / n) * 2 + 1) * n + i % n]);
+    for (int p = 0; p < 4; p++) {
+        const double *me = step + p * n, *other = foot + (1 - p / 2) * n;
+        for (int s = 0; s < n; s++) {
+            int take = me[s] > 0;
+            for (int j = s - w < 0 ? 0 : s - w; take && j <= s + w && j < n; j++)
+                take = !(j != s && (me[j] > me[s] || (me[j] == me[s] && j < s))) && other[j] <= me[s];
+            if (take) let_go_step(c, point[p], on + p * n, s, w);
+        }
+    }
+}
+
 void kire_fit_close_contact_gaps(uint8_t *on, int n, double fps)
 {
     for (int i = 1; i < n;) {
@@ -1536,6 +1649,7 @@ static void settle_correction(const clip *c, v3 *corr, const double *weight, dou
 
 /* Stage 5: contacts, the body moved onto its planted feet, the feet locked
  * and kept above the floor (Y = 0); returns the frames with a planted heel. */
+
 static int plant_feet(clip *c, double leg_hz, double *buf)
 {
     int n = c->n, ramp = (int)lround(0.1 * c->fps), frames = 0;
@@ -1555,6 +1669,7 @@ static int plant_feet(clip *c, double leg_hz, double *buf)
         for (int p = 2 * side; p < 2 * side + 2; p++) detect_contact(c, point[p], 0, vimg + p * n, still, on + p * n);
     }
     hold_unseen(c, point, on, buf);
+    split_steps(c, point, body_px, on, buf);
     for (int p = 0; p < 4; p++) space_footprints(c, point[p], body_px, on + p * n);
     for (int side = 0; side < 2; side++)
         for (int i = 0; i < n; i++) frames += on[2 * side * n + i] != 0;

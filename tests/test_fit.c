@@ -1399,6 +1399,50 @@ static void test_fit_holds_an_unseen_planted_foot(void **state)
     assert_true(seen > 0.03);
 }
 
+/* Standing in place, the left foot steps 15 cm out (frames 30 to 34, in the picture and the world)
+ * without lifting and stands there: a shuffle. How far the fitted left ankle moved over the floor
+ * from where it stood (mean of frames 10-25) to where it stands (45-70), and *slide: its mean speed
+ * there (m/frame). */
+static double left_foot_shuffle(double *slide_out)
+{
+    kire_landmarks lm;
+    make_in_place(&lm, 75, &g_kick, -1);
+    const double f_px = px_a_metre();
+    for (int f = 30; f < 75; f++)
+        for (int k = 27; k <= 31; k += 2) {
+            double u = f >= 34 ? 1 : (f - 30) / 4.0;
+            u = u * u * (3 - 2 * u);
+            lm.world[((size_t)f * KIRE_POSE_N + k) * 3] += (float)(0.15 * u);
+            lm.image[((size_t)f * KIRE_POSE_N + k) * 5] += (float)(0.15 * u * f_px);
+        }
+    kire_motion m;
+    kire_fit_info fi;
+    float *w = fit_joints(&lm, NULL, &m, &fi);
+    double at[2][2] = {{0, 0}, {0, 0}};
+    for (int f = 10; f < 70; f++) {
+        const float *p = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LFOOT) * 3];
+        int later = f >= 45;
+        if (f >= 26 && f < 45) continue;
+        at[later][0] += p[0] / (later ? 25.0 : 16.0), at[later][1] += p[2] / (later ? 25.0 : 16.0);
+    }
+    *slide_out = slide(w, KIRE_J_LFOOT, 45, 70);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+    return hypot(at[1][0] - at[0][0], at[1][1] - at[0][1]);
+}
+
+/* A planted foot that moves to a new place without leaving the floor has a new footprint: it goes
+ * there and stands still (a run that merged both places held it at neither). */
+static void test_fit_follows_a_shuffle(void **state)
+{
+    (void)state;
+    double still, moved = left_foot_shuffle(&still);
+    print_message("left foot shuffled 150 mm out: the ankle moved %.1f mm, then slid %.2f mm/frame\n", 1000 * moved, 1000 * still);
+    assert_true(moved > 0.12 && moved < 0.18);
+    assert_true(still < 0.0005);
+}
+
 static void test_fit_swinging_foot_toward_camera(void **state)
 {
     (void)state;
@@ -1577,6 +1621,7 @@ int main(void)
         cmocka_unit_test(test_fit_swinging_foot_toward_camera),
         cmocka_unit_test(test_fit_takes_time_between_footprints),
         cmocka_unit_test(test_fit_holds_an_unseen_planted_foot),
+        cmocka_unit_test(test_fit_follows_a_shuffle),
         cmocka_unit_test(test_fit_closes_one_frame_contact_gaps),
         cmocka_unit_test(test_fit_swings_from_footprint_to_footprint),
         cmocka_unit_test(test_fit_keeps_toes_over_the_floor),

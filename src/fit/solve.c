@@ -186,11 +186,13 @@ static int is_shoulder(int k)
  * be seen (SPIKE_SEEN) and stand STEP_APART body heights from the other foot in the picture around
  * the step, and the other foot must not step further at the same time. The MMD dance's footwork
  * (small steps, shuffles, pivots under the let-go height): its left foot planted 120 frames through
- * ten true contacts; PA-MPJPE 65.6 -> 60.5 mm from the front, the treadmill walks 9-11 mm less, 100
- * steps found on the 17 ground-truth clips, 3 within a true contact. Over 0.03-0.06 body heights,
- * 0.05-0.12 m, 0.2-0.33 s and 0.02-0.06 the 17 clips' mean PA-MPJPE stays within 0.6 mm and their
- * mean foot sliding within 0.1 mm/frame; the spread is what tells a step from a foot BlazePose
- * drags about (at 0.2 half the steps are missed, at 0.4 the sliding rises, at 1 by 0.5 mm/frame). */
+ * ten true contacts; PA-MPJPE 65.6 -> 60.5 mm from the front, the Blender walks at 35 degrees (played
+ * in place: their feet slide back as on a treadmill) 11 mm less; 100 steps taken on the 17
+ * ground-truth clips, 3 within a true contact. Over 0.03-0.06 body heights, 0.05-0.12 m,
+ * 0.2-0.33 s and 0.02-0.06 body heights the 17 clips' mean PA-MPJPE (81.7 without) stays within
+ * 79.0-79.8 mm and their mean foot sliding within 0.1 mm/frame; the spread is what tells a step
+ * from a foot BlazePose drags about: at 0.2 the gain in PA-MPJPE halves, at 0.4 the sliding rises
+ * 0.1 mm/frame, with no such test 0.6. */
 #define STEP_WINDOW_S 0.25
 #define STEP_MIN_S 0.1
 #define STEP_PICTURE 0.04
@@ -1257,7 +1259,6 @@ static void hold_unseen(const clip *c, const int point[4], uint8_t *on, double *
     }
 }
 
-
 /* Mean image place (px) of point k over frames [a, b). */
 static void px_mean(const clip *c, int k, int a, int b, double out[2])
 {
@@ -1330,27 +1331,33 @@ static void let_go_step(const clip *c, int k, uint8_t *on, int s, int w)
     for (int j = s + 1; j < hi - 1 && hypot(c->px[j * N33 + k][0] - v[0], c->px[j * N33 + k][1] - v[1]) > near; j++) on[j] = 0;
 }
 
+/* Whether step[s] is taken: a step, the largest within w frames (the first of equals), and the
+ * other foot's (other: its heel's or toe's, the larger) no larger anywhere within them. */
+static int step_taken(const double *step, const double *other, int n, int s, int w)
+{
+    if (step[s] <= 0) return 0;
+    for (int j = s - w < 0 ? 0 : s - w; j <= s + w && j < n; j++)
+        if ((j != s && (step[j] > step[s] || (step[j] == step[s] && j < s))) || other[j] > step[s]) return 0;
+    return 1;
+}
+
 /* A contact run in which the foot stands in two places is two footprints: a small step that never
  * lifts the foot to the let-go height, a shuffle, a pivot (STEP_WINDOW_S and after). Each point's
- * steps (step_at) are found first; one is taken where it is the largest within the window, and the
- * other foot steps less there (a foot that moves while the other steps is BlazePose's drag: Kire's
+ * steps (step_at) are found first; one is taken where it is the largest within the window and the
+ * other foot steps less (a foot that moves while the other steps is BlazePose's drag: Kire's
  * figure's planted left foot, 0.05 body heights as the right one stepped 0.08). buf: 6n doubles. */
 static void split_steps(const clip *c, const int point[4], double body_px, uint8_t *on, double *buf)
 {
     int n = c->n, w = (int)lround(STEP_WINDOW_S * c->fps), m = (int)ceil(STEP_MIN_S * c->fps);
-    double *step = buf, *foot = buf + 4 * (size_t)n;
+    double *step = buf, *foot = buf + 4 * (size_t)n; /* [4][n] each point's, [2][n] each foot's larger */
     for (int p = 0; p < 4; p++)
-        for (int s = 0; s < n; s++) step[p * n + s] = on[p * n + s] ? step_at(c, point[p], p / 2, on + p * n, s, w, m, body_px) : 0;
-    for (int i = 0; i < 2 * n; i++) foot[i] = fmax(step[(i / n) * 2 * n + i % n], step[((i / n) * 2 + 1) * n + i % n]);
-    for (int p = 0; p < 4; p++) {
-        const double *me = step + p * n, *other = foot + (1 - p / 2) * n;
-        for (int s = 0; s < n; s++) {
-            int take = me[s] > 0;
-            for (int j = s - w < 0 ? 0 : s - w; take && j <= s + w && j < n; j++)
-                take = !(j != s && (me[j] > me[s] || (me[j] == me[s] && j < s))) && other[j] <= me[s];
-            if (take) let_go_step(c, point[p], on + p * n, s, w);
-        }
-    }
+        for (int s = 0; s < n; s++)
+            step[p * n + s] = on[p * n + s] ? step_at(c, point[p], p / 2, on + p * n, s, w, m, body_px) : 0;
+    for (int side = 0; side < 2; side++)
+        for (int s = 0; s < n; s++) foot[side * n + s] = fmax(step[2 * side * n + s], step[(2 * side + 1) * n + s]);
+    for (int p = 0; p < 4; p++)
+        for (int s = 0; s < n; s++)
+            if (step_taken(step + p * n, foot + (1 - p / 2) * n, n, s, w)) let_go_step(c, point[p], on + p * n, s, w);
 }
 
 void kire_fit_close_contact_gaps(uint8_t *on, int n, double fps)
@@ -1649,7 +1656,6 @@ static void settle_correction(const clip *c, v3 *corr, const double *weight, dou
 
 /* Stage 5: contacts, the body moved onto its planted feet, the feet locked
  * and kept above the floor (Y = 0); returns the frames with a planted heel. */
-
 static int plant_feet(clip *c, double leg_hz, double *buf)
 {
     int n = c->n, ramp = (int)lround(0.1 * c->fps), frames = 0;

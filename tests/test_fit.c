@@ -1399,6 +1399,16 @@ static void test_fit_holds_an_unseen_planted_foot(void **state)
     assert_true(seen > 0.03);
 }
 
+/* Mean place over the floor (X, Z; m) of joint j over frames [a, b). */
+static void joint_place(const float *w, int j, int a, int b, double out[2])
+{
+    out[0] = out[1] = 0;
+    for (int f = a; f < b; f++) {
+        const float *p = &w[((size_t)f * KIRE_J_COUNT + j) * 3];
+        out[0] += p[0] / (b - a), out[1] += p[2] / (b - a);
+    }
+}
+
 /* Standing in place, the left foot steps 15 cm out (frames 30 to 34, in the picture and the world)
  * without lifting and stands there: a shuffle. How far the fitted left ankle moved over the floor
  * from where it stood (mean of frames 10-25) to where it stands (45-70), and *slide: its mean speed
@@ -1418,18 +1428,13 @@ static double left_foot_shuffle(double *slide_out)
     kire_motion m;
     kire_fit_info fi;
     float *w = fit_joints(&lm, NULL, &m, &fi);
-    double at[2][2] = {{0, 0}, {0, 0}};
-    for (int f = 10; f < 70; f++) {
-        const float *p = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LFOOT) * 3];
-        int later = f >= 45;
-        if (f >= 26 && f < 45) continue;
-        at[later][0] += p[0] / (later ? 25.0 : 16.0), at[later][1] += p[2] / (later ? 25.0 : 16.0);
-    }
+    double was[2], is[2];
+    joint_place(w, KIRE_J_LFOOT, 10, 26, was), joint_place(w, KIRE_J_LFOOT, 45, 70, is);
     *slide_out = slide(w, KIRE_J_LFOOT, 45, 70);
     free(w);
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
-    return hypot(at[1][0] - at[0][0], at[1][1] - at[0][1]);
+    return hypot(is[0] - was[0], is[1] - was[1]);
 }
 
 /* A planted foot that moves to a new place without leaving the floor has a new footprint: it goes

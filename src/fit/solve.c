@@ -35,7 +35,8 @@
  *  5. the floor from the feet's lowest points, each shot on its own (a cut
  *     can move the camera, or find someone else on higher ground); heel and
  *     toe contacts with hysteresis, none across a cut, a planted foot that
- *     BlazePose stops seeing held while the other is off the floor; planted feet locked
+ *     BlazePose stops seeing held while the other is off the floor, a run
+ *     in which a foot stands in two places split in two; planted feet locked
  *     where they stand and on the floor, the correction eased in and out
  *     and smoothed (no jolt where a lock starts or ends); no foot below the
  *     floor; each shot turned and moved over the floor to go on from where
@@ -1290,7 +1291,7 @@ static int step_seen(const clip *c, int side, int a, int b, double body_px)
     return 1;
 }
 
-/* The frames of point k's run about frame s: up to w either side, within its run (on). */
+/* The frames [*lo, *hi) of the run through frame s (on: a point's contacts): up to w either side of s. */
 static void step_window(const uint8_t *on, int n, int s, int w, int *lo, int *hi)
 {
     *lo = s, *hi = s + 1;

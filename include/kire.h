@@ -536,7 +536,8 @@ typedef struct kire_fit_opts {
     /* Whole-clip solve only. */
     double reproj_weight;  /* 0..1: how far each point moves toward its image ray (default 0.5) */
     double smooth_min_hz;  /* smoothing cutoff of a point at rest (default 1 Hz) */
-    double smooth_max_hz;  /* cutoff of a point moving at smooth_speed or faster (default 6 Hz) */
+    double smooth_max_hz;  /* cutoff of a point moving at smooth_speed (default 5 Hz; 1.4 times it at
+                              twice smooth_speed or faster) */
     double smooth_speed;   /* m/s (default 1.5) */
     double root_depth_hz;  /* cutoff of the root's distance from the camera (default 0.8 Hz) */
     double accel_knee;     /* m/s^2: accelerations above it are smoothed less (robust), so a punch's

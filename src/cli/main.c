@@ -185,7 +185,7 @@ static void print_help(void)
            "  --trim                output only the frames from the first to the last with a person\n"
            "  --no-contacts         do not plant the feet\n"
            "  --no-upright          keep BlazePose's lean (no average-upright correction)\n"
-           "  --smooth LO:HI        smoothing cutoffs (Hz) of a still and of a fast point (default 1:6)\n"
+           "  --smooth LO:HI        smoothing cutoffs (Hz) of a still and of a moving point (default 1:5)\n"
            "  --reproj-weight W     0..1: how far points move onto the image landmarks (default 0.5)\n"
            "  --units cm|m          BVH length unit (default cm)\n"
            "  --format bvh|vmd      output format (default: from the extension; .vmd is MikuMikuDance)\n"

@@ -31,7 +31,7 @@ void kire_fit_opts_default(kire_fit_opts *o)
     o->trim = 0;
     o->reproj_weight = 0.5;
     o->smooth_min_hz = 1.0;
-    o->smooth_max_hz = 6.0;
+    o->smooth_max_hz = 5.0;
     o->smooth_speed = 1.5;
     o->root_depth_hz = 0.8;
     o->contacts = 1;

@@ -57,11 +57,23 @@
 /* The legs' (knees to toes) cutoff at smooth_speed, as a share of the arms'
  * and the head's: BlazePose's legs tremble most, and a foot that trembles
  * cannot be seen to stand still (the contacts). Faster, it rises to the
- * arms' at twice smooth_speed (adaptive_lambda): a kick is no tremble, and
- * keeps its peak speed. Over the 15 ground-truth clips, from 2/3 down to
- * 0.45 the feet slide less, tremble less and float less at every step, and
- * PA-MPJPE rises, slowly to 0.55 and faster below it (README, step 5). */
+ * arms' fast cutoff (FAST_HZ_SHARE) at twice smooth_speed (adaptive_lambda):
+ * a kick is no tremble, and keeps its peak speed. Over the 15 ground-truth
+ * clips, from 2/3 down to 0.45 the feet slide less, tremble less and float
+ * less at every step, and PA-MPJPE rises, slowly to 0.55 and faster below
+ * it (README, step 5). */
 #define LEG_MAX_SHARE 0.55
+/* A point moving at twice smooth_speed or faster (3 m/s: a punch, a kick, a
+ * hand flung out) is smoothed at this multiple of smooth_max_hz, so the
+ * cutoff that stills a dancing hand's tremble does not dull its fastest
+ * moves. Over the 17 ground-truth clips, at smooth_max_hz 5 Hz, fast
+ * cutoffs of 5 / 6 / 6.5 / 7 / 7.5 / 8 Hz give Kire's figure's hand peak
+ * 0.79 / 0.84 / 0.85 / 0.87 / 0.88 / 0.89 of the truth's (mean of its two
+ * clips) and a mean acceleration error of 8.16 / 8.23 / 8.30 / 8.33 / 8.37
+ * / 8.42 mm/frame^2 (the fast cutoff lets BlazePose's wrist glitches
+ * through too); 6 Hz with no rise (until 2026-12-25) gave 0.86 and 9.06
+ * (README, step 5). */
+#define FAST_HZ_SHARE 1.4
 /* The shoulders at the legs' cutoff too, relative to the hips and turned with them: relative to
  * the hips they move as the torso bends and twists, never as fast as a hand, and BlazePose's tremble
  * there turned the whole chest (the shoulders 1.8-3.6 times the truth's jitter on the mocap kick and
@@ -76,9 +88,11 @@ static int is_shoulder(int k)
     return k == KIRE_LM_LEFT_SHOULDER || k == KIRE_LM_RIGHT_SHOULDER;
 }
 /* The speed that sets the legs' cutoff is read through a first pass at
- * this share of the arms' (at LEG_MAX_SHARE's own, a 7 m/s kick read
- * slower, and was smoothed to 70 % of its peak speed). */
-#define LEG_SPEED_SHARE (2.0 / 3.0)
+ * this share of the arms' (2 Hz at smooth_max_hz 5 Hz): a kick is short,
+ * and read through a slower pass it reads slower, its cutoff rises less and
+ * its peak is smoothed away: test_fit's 7 m/s kick keeps 1.01 / 0.95 /
+ * 0.80 / 0.55 of its peak speed at 2 / 1.92 / 1.83 / 1.67 Hz. */
+#define LEG_SPEED_SHARE 0.8
 /* The hands' points (index, pinky and thumb) are smoothed as offsets from
  * their wrist, and the face's (nose, eyes, ears, mouth) from the
  * shoulders' midpoint, scaled to this lever (m) so the speed that sets
@@ -892,7 +906,7 @@ static void smooth_point(clip *c, int k, int a, const v3 *hip, const v3 *raw, v3
         scale = m && l[m / 2] > 1e-3 ? END_LEVER_M / l[m / 2] : 1;
         for (int i = 0; i < n; i++) rel[i] = mul(rel[i], scale);
     }
-    smooth_track(c, rel, 1, w, po, o->smooth_max_hz, 0.5 * (leg ? LEG_SPEED_SHARE : 1) * o->smooth_max_hz, buf);
+    smooth_track(c, rel, 1, w, po, FAST_HZ_SHARE * o->smooth_max_hz, 0.5 * (leg ? LEG_SPEED_SHARE : 1) * o->smooth_max_hz, buf);
     for (int i = 0; yaw_out && i < n; i++) rel[i] = yaw_turn(rel[i], yaw_out[i], 1);
     for (int i = 0; i < n; i++) c->P[i * N33 + k] = a < 0 ? rel[i] : add(mul(rel[i], 1 / scale), anchor_at(c, NULL, i, a));
 }

@@ -1437,6 +1437,43 @@ static double left_foot_shuffle(double *slide_out)
     return hypot(is[0] - was[0], is[1] - was[1]);
 }
 
+/* Standing in place, the left foot slides 45 cm out low over the floor (frames 30 to 38: 1.7 m/s,
+ * lifted up to 5 cm) and stops dead, in the picture and the world, as a foot lands. The fitted left
+ * ankle's mean slide (m/frame) over the first three frames after it landed. */
+static double left_foot_landing_slide(void)
+{
+    kire_landmarks lm;
+    make_in_place(&lm, 75, &g_kick, -1);
+    const double f_px = px_a_metre();
+    for (int f = 30; f < 75; f++)
+        for (int k = 27; k <= 31; k += 2) {
+            double u = f >= 38 ? 1 : (f - 30) / 8.0, lift = 0.05 * sin(M_PI * u);
+            lm.world[((size_t)f * KIRE_POSE_N + k) * 3] += (float)(0.45 * u);
+            lm.world[((size_t)f * KIRE_POSE_N + k) * 3 + 1] -= (float)lift; /* y down */
+            lm.image[((size_t)f * KIRE_POSE_N + k) * 5] += (float)(0.45 * u * f_px);
+            lm.image[((size_t)f * KIRE_POSE_N + k) * 5 + 1] -= (float)(lift * f_px);
+        }
+    kire_motion m;
+    kire_fit_info fi;
+    float *w = fit_joints(&lm, NULL, &m, &fi);
+    double s = slide(w, KIRE_J_LFOOT, 38, 41);
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+    return s;
+}
+
+/* A contact takes hold where the foot stops in the picture, not a frame or two later where the
+ * smoothed foot comes to rest: the foot does not slide into its footprint (6.2 mm/frame over the
+ * three frames after landing while the run took hold where the smoothed foot stopped, 1.7 now). */
+static void test_fit_lands_on_time(void **state)
+{
+    (void)state;
+    double s = left_foot_landing_slide();
+    print_message("left foot landing at 1.7 m/s: the ankle slides %.1f mm/frame over the three frames after\n", 1000 * s);
+    assert_true(s < 0.003);
+}
+
 /* A planted foot that moves to a new place without leaving the floor has a new footprint: it goes
  * there and stands still (a run that merged both places held it at neither). */
 static void test_fit_follows_a_shuffle(void **state)
@@ -1627,6 +1664,7 @@ int main(void)
         cmocka_unit_test(test_fit_takes_time_between_footprints),
         cmocka_unit_test(test_fit_holds_an_unseen_planted_foot),
         cmocka_unit_test(test_fit_follows_a_shuffle),
+        cmocka_unit_test(test_fit_lands_on_time),
         cmocka_unit_test(test_fit_closes_one_frame_contact_gaps),
         cmocka_unit_test(test_fit_swings_from_footprint_to_footprint),
         cmocka_unit_test(test_fit_keeps_toes_over_the_floor),

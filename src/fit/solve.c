@@ -214,6 +214,29 @@ static int is_shoulder(int k)
 #define STEP_STILL 0.3
 #define STEP_WORLD 0.08
 #define STEP_APART 0.03
+/* A contact run's start moves back, by up to LAND_BACK_S, over frames in
+ * which its point (heel or toe) stands still in the picture as it came,
+ * moving less than LAND_STILL body heights per second from the frame
+ * before (detect_contact's stillness in the picture, vi_on), seen at
+ * SPIKE_SEEN or more and under CONTACT_H_OFF, no nearer than 0.1 s to the
+ * point's run before, and not where space_footprints made the run take
+ * hold later: the contacts are read from the smoothed points, and
+ * smoothing spreads a foot's stop over the frames about it, so a run took
+ * hold a frame or two after the foot had landed and the foot slid into its
+ * footprint (the walk from the side: 65 % of its sliding in the first
+ * three frames of the truth's contacts). The picture, sharper in time,
+ * shows the stop. Over the 17 ground-truth clips (means), foot sliding
+ * 2.17 -> 1.92 mm/frame (the walk from the side 4.92 -> 3.33, from the
+ * front 5.14 -> 3.96), PA-MPJPE 79.05 -> 79.03 mm, floating 1.39 -> 1.63
+ * (the walk from the front 5.5 -> 9.9: its feet now stand lower where they
+ * land, and floating counts from each foot's own lowest 5 %); back by up
+ * to 1 / 2 / 3 frames at 30 fps, sliding 1.97 / 1.92 / 1.92 and floating
+ * 1.34 / 1.63 / 1.59 mm; still under 0.3 / 0.5 / 0.7 body heights per
+ * second, sliding 1.98 / 1.92 / 1.90 and PA-MPJPE 79.03 / 79.03 / 79.11.
+ * The runs' ends moved on the same way (alone, 3 frames) slid more (2.22: a heel stands
+ * still in the picture as it peels off the floor) and are left. */
+#define LAND_BACK_S 0.07
+#define LAND_STILL 0.5
 
 /* Each foot's points: ankle, heel, toe (left, right). */
 static const int foot_points[2][3] = {{KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_HEEL, KIRE_LM_LEFT_FOOT_INDEX},
@@ -1177,6 +1200,38 @@ static v3 run_mean(const clip *c, int k, const uint8_t *on, int a, int b)
     return m ? mul(s, 1.0 / m) : c->P[a * N33 + k];
 }
 
+/* Point k's image speed from frame i - 1 to i as it came (body heights per second; body_px: pixels),
+ * or HUGE_VAL where either frame is missing or i starts a shot. */
+static double px_step(const clip *c, int k, int i, double body_px)
+{
+    if (i < 1 || i >= c->n || !c->present[i] || !c->present[i - 1] || c->cut[i]) return HUGE_VAL;
+    const float *a = c->px[(i - 1) * N33 + k], *b = c->px[i * N33 + k];
+    return hypot(b[0] - a[0], b[1] - a[1]) * c->fps / body_px;
+}
+
+/* Whether point k may be planted on frame f ahead of its run (land_on_time): seen, low, and none of
+ * its runs within `keep` frames before it. */
+static int may_land(const clip *c, int k, const uint8_t *on, int f, int keep)
+{
+    if (f < 0 || c->vis[f * N33 + k] < SPIKE_SEEN || c->P[f * N33 + k].y > CONTACT_H_OFF) return 0;
+    for (int g = f - keep; g < f; g++)
+        if (g >= 0 && on[g]) return 0;
+    return 1;
+}
+
+/* Each of point k's contact runs starts back where the point stopped in the picture (LAND_BACK_S;
+ * world axes, floor at 0; body_px: pixels), but for a run space_footprints made take hold later
+ * (spaced: its runs before it did; the footprints lie too far apart for the frames between). */
+static void land_on_time(const clip *c, int k, double body_px, const uint8_t *spaced, uint8_t *on)
+{
+    int most = (int)lround(LAND_BACK_S * c->fps), keep = (int)lround(0.1 * c->fps);
+    for (int i = 1; i < c->n; i++) {
+        if (!on[i] || on[i - 1] || spaced[i - 1]) continue;
+        for (int f = i; f > i - most && px_step(c, k, f, body_px) < LAND_STILL && may_land(c, k, on, f - 1, keep); f--)
+            on[f - 1] = 1;
+    }
+}
+
 /* Footprints far apart need the time to go from one to the next: where two
  * of point k's contact runs (in one shot) lie farther apart over the floor
  * than SWING_MPS covers in the frames between them, and the point moved in
@@ -1674,7 +1729,7 @@ static void settle_correction(const clip *c, v3 *corr, const double *weight, dou
 static int plant_feet(clip *c, double leg_hz, double *buf)
 {
     int n = c->n, ramp = (int)lround(0.1 * c->fps), frames = 0;
-    uint8_t *on = malloc((size_t)n * 4);
+    uint8_t *on = malloc((size_t)n * 5); /* heels' and toes' contacts, then a spare */
     v3 *cor = malloc((size_t)n * 7 * sizeof *cor);
     double *wt = malloc((size_t)n * 5 * sizeof *wt), *sw = malloc((size_t)n * 5 * sizeof *sw);
     if (!on || !cor || !wt || !sw) goto done;
@@ -1691,7 +1746,11 @@ static int plant_feet(clip *c, double leg_hz, double *buf)
     }
     hold_unseen(c, point, on, buf);
     split_steps(c, point, body_px, on, buf);
-    for (int p = 0; p < 4; p++) space_footprints(c, point[p], body_px, on + p * n);
+    for (int p = 0; p < 4; p++) {
+        memcpy(on + 4 * n, on + p * n, (size_t)n);
+        space_footprints(c, point[p], body_px, on + p * n);
+        land_on_time(c, point[p], body_px, on + 4 * n, on + p * n);
+    }
     for (int side = 0; side < 2; side++)
         for (int i = 0; i < n; i++) frames += on[2 * side * n + i] != 0;
     for (int pass = 0; pass < 2; pass++) {

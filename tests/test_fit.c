@@ -1095,6 +1095,40 @@ static void test_fit_puts_the_forearm_at_its_depth(void **state)
     kire_landmarks_free(&lm), kire_landmarks_free(&flat);
 }
 
+/* BlazePose's depth flips where a bone points toward the camera: here, for 5 frames (0.17 s), the
+ * waving left arm's forearm (the wrist and the hand's points) points as far away from the camera as
+ * it points toward it, about the elbow, in the world landmarks; the picture is right. A forearm
+ * turning from front to back passes through the picture's plane: taken frame by frame, the nearer
+ * depth to BlazePose's followed the flip and the wrist jumped 307 mm behind where it was and back;
+ * the depth chosen over the clip stays in front, and the wrist is pulled half way there (the
+ * reprojection weight) from BlazePose's: 144 mm. */
+static void test_fit_keeps_a_forearm_from_flipping(void **state)
+{
+    (void)state;
+    kire_landmarks lm, flip;
+    make_standing_pair(&lm, &flip, 90);
+    double depth = 0;
+    for (int f = 40; f < 45; f++) {
+        float *w = &flip.world[(size_t)f * KIRE_POSE_N * 3];
+        const float *e = &w[KIRE_LM_LEFT_ELBOW * 3];
+        static const int fore[4] = {KIRE_LM_LEFT_WRIST, KIRE_LM_LEFT_PINKY, KIRE_LM_LEFT_INDEX, KIRE_LM_LEFT_THUMB};
+        depth += fabsf(w[KIRE_LM_LEFT_WRIST * 3 + 2] - e[2]) / 5;
+        for (int k = 0; k < 4; k++) w[fore[k] * 3 + 2] = 2 * e[2] - w[fore[k] * 3 + 2]; /* z: away from the camera */
+    }
+    kire_motion m0, m1;
+    kire_fit_info i0, i1;
+    float *w0 = fit_joints(&lm, NULL, &m0, &i0), *w1 = fit_joints(&flip, NULL, &m1, &i1);
+    double off = 0;
+    for (int f = 40; f < 45; f++) off = fmax(off, joint_dist(w0, w1, (size_t)f * KIRE_J_COUNT + KIRE_J_LHAND));
+    print_message("forearm flipped in depth for 5 frames (the wrist %.0f mm from the elbow's depth): the wrist "
+                  "at most %.1f mm from the clean fit's\n", 1000 * depth, 1000 * off);
+    assert_true(depth > 0.1);
+    assert_true(off < 0.2);
+    free(w0), free(w1);
+    kire_motion_free(&m0), kire_motion_free(&m1);
+    kire_landmarks_free(&lm), kire_landmarks_free(&flip);
+}
+
 /* kire_score's hand turn jitter (degrees/frame^3) of a left hand: the wrist and the tip at frame f at
  * wrist[f * ws] and tip[f * ts]; both hands of the scored track are that hand. */
 static double hand_turn_jitter(const float *wrist, size_t ws, const float *tip, size_t ts, int F)
@@ -1654,6 +1688,7 @@ int main(void)
         cmocka_unit_test(test_fit_steadies_a_trembling_hand),
         cmocka_unit_test(test_fit_steadies_elbows_and_knees),
         cmocka_unit_test(test_fit_puts_the_forearm_at_its_depth),
+        cmocka_unit_test(test_fit_keeps_a_forearm_from_flipping),
         cmocka_unit_test(test_fit_stands_leaning_landmarks_upright),
         cmocka_unit_test(test_fit_camera_tilt_from_floor),
         cmocka_unit_test(test_fit_lean_across_from_floor),

@@ -797,34 +797,101 @@ static void pull_to_rays(clip *c, double focal, double cx, double cy, double wei
 static const int arm_bone[4][3] = {{KIRE_LM_LEFT_SHOULDER, KIRE_LM_LEFT_ELBOW, 4}, {KIRE_LM_RIGHT_SHOULDER, KIRE_LM_RIGHT_ELBOW, 4},
                                    {KIRE_LM_LEFT_ELBOW, KIRE_LM_LEFT_WRIST, 3}, {KIRE_LM_RIGHT_ELBOW, KIRE_LM_RIGHT_WRIST, 3}};
 
+/* A bone's depth is taken front or back of its parent over each run of frames at once: staying
+ * costs the distance (m) from BlazePose's point, going over the jump from the frame before times
+ * FLIP_COST_S x fps. A turn from front to back passes through the picture's plane, where the two
+ * depths meet and going over costs the motion alone; BlazePose's depth, its weakest dimension,
+ * also flips where the bone points at the camera (the MMD dance from the front: a wrist 64 cm
+ * from in front of the body to behind it in two frames while the picture moved 30 px), and where
+ * it did so for less than twice that time the bone stays (the hand no longer pops through the
+ * body). Jumps sum to the path's length at any frame rate and distances per frame, hence the
+ * frame rate. Over the 17 ground-truth clips (means), each frame's nearer depth (until 2026-12-25)
+ * / FLIP_COST_S 0.03 / 0.07 / 0.13 / 0.2 / 0.27 / 0.4 / 0.53 s: PA-MPJPE 79.03 / 79.02 / 78.93 /
+ * 78.97 / 78.95 / 78.90 / 78.94 / 78.89 mm, acceleration error 8.35 / 8.30 / 8.27 / 8.27 / 8.27 /
+ * 8.25 / 8.22 / 8.22 mm/frame^2, jitter 4.34 / 4.25 / 4.19 / 4.17 / 4.16 / 4.12 / 4.08 / 4.09
+ * mm/frame^3 and frames with the arms or legs swapped 3 / 1 / 2 / 0 / 0 / 0 / 1 / 1 (all on the
+ * mocap dance at 35 degrees); the mocap kick from the front, whose arms swing through the picture's
+ * plane fast, 74.9 / 75.2 / 75.5 / 75.6 / 76.1 / 76.0 / 76.1 / 75.9 mm (README, step 3). */
+#define FLIP_COST_S 0.2
+
+/* Frame i's ray through point q's landmark (camera axes, z = 1). */
+static v3 ray_of(const clip *c, int i, int q)
+{
+    return V((c->px[i * N33 + q][0] - c->cx) / c->focal, (c->px[i * N33 + q][1] - c->cy) / c->focal, 1);
+}
+
+/* The two depths along frame i's ray of point q at which the bone from p is L long (t[0] <= t[1];
+ * both the ray's closest point to p where it passes farther than L). 0 where q is not seen at 0.5
+ * or more on frame i (or the person is missing). */
+static int bone_depths(const clip *c, int i, int p, int q, double L, double t[2])
+{
+    if (!c->present[i] || c->vis[i * N33 + q] < 0.5) return 0;
+    v3 P = c->P[i * N33 + p], d = ray_of(c, i, q);
+    double dd = dot(d, d), dp = dot(d, P), D = dp * dp - dd * (dot(P, P) - L * L);
+    t[0] = t[1] = dp / dd;
+    if (D >= 0) t[0] = (dp - sqrt(D)) / dd, t[1] = (dp + sqrt(D)) / dd;
+    return 1;
+}
+
+/* The cheapest way to each of frame i's two depths t[i][s], from frame i - 1's (cost[i - 1]; none
+ * at a run's first frame): cost[i][s], and the depth it came from in from[i][s]. */
+static void depth_step(const clip *c, int q, int i, int first, double mu, const double (*t)[2], double (*cost)[2],
+                       double (*from)[2])
+{
+    v3 d = ray_of(c, i, q), Q = c->P[i * N33 + q], e = i > first ? ray_of(c, i - 1, q) : d;
+    for (int s = 0; s < 2; s++) {
+        v3 x = mul(d, t[i][s]);
+        double best = i > first ? HUGE_VAL : 0;
+        from[i][s] = 0;
+        for (int r = 0; i > first && r < 2; r++) {
+            double v = cost[i - 1][r] + mu * len(sub(x, mul(e, t[i - 1][r])));
+            if (v < best) best = v, from[i][s] = r;
+        }
+        cost[i][s] = best + len(sub(x, Q));
+    }
+}
+
+/* Front or back (pick[i]: 0 or 1, t[i][pick[i]]) for bone p -> q of length L on every frame where q
+ * is seen, by runs of such frames (none across a cut; FLIP_COST_S). t, cost, from: n each. */
+static void pick_depths(const clip *c, int p, int q, double L, double (*t)[2], double (*cost)[2], double (*from)[2],
+                        double *pick)
+{
+    double mu = FLIP_COST_S * c->fps;
+    for (int a = 0, b; a < c->n; a = b) {
+        pick[a] = 0;
+        if (!bone_depths(c, a, p, q, L, t[a])) { b = a + 1; continue; }
+        for (b = a; b < c->n && (b == a || !c->cut[b]) && bone_depths(c, b, p, q, L, t[b]); b++)
+            depth_step(c, q, b, a, mu, (const double(*)[2])t, cost, from);
+        int s = cost[b - 1][0] <= cost[b - 1][1] ? 0 : 1;
+        for (int i = b - 1; i >= a; s = (int)from[i][s], i--) pick[i] = s;
+    }
+}
+
 /* Stage 3c: each elbow and wrist toward the point of its image ray where its bone (from the
  * shoulder, from the elbow) has its median length over the clip: a bone's length and its picture
- * fix its depth up to front or back, and of the two the one nearer to BlazePose's is taken (where
- * the ray passes further from the parent than the bone reaches, its closest point). The picture is
- * sharper than BlazePose's depth; the pull to the rays alone moves a point across its ray, never
- * along it. Visible points only (visibility 0.5 or more), by weight x visibility, the hand's points
- * with them (camera axes). */
+ * fix its depth up to front or back, chosen over the clip (pick_depths; where the ray passes further
+ * from the parent than the bone reaches, its closest point). The picture is sharper than
+ * BlazePose's depth; the pull to the rays alone moves a point across its ray, never along it.
+ * Visible points only (visibility 0.5 or more), by weight x visibility, the hand's points with them
+ * (camera axes). buf holds 7 n doubles. */
 static void arms_onto_rays(clip *c, double weight, double *buf)
 {
     if (weight <= 0) return;
+    int n = c->n;
+    double(*t)[2] = (double(*)[2])buf, (*cost)[2] = (double(*)[2])(buf + 2 * (size_t)n);
+    double(*from)[2] = (double(*)[2])(buf + 4 * (size_t)n), *pick = buf + 6 * (size_t)n;
     for (int b = 0; b < 4; b++) {
         int p = arm_bone[b][0], q = arm_bone[b][1], m = 0;
-        for (int i = 0; i < c->n; i++)
+        for (int i = 0; i < n; i++)
             if (c->present[i]) buf[m++] = len(sub(c->P[i * N33 + q], c->P[i * N33 + p]));
         if (!m) continue;
         qsort(buf, (size_t)m, sizeof *buf, cmpd);
         double L = buf[m / 2];
-        for (int i = 0; i < c->n; i++) {
-            double vis = c->vis[i * N33 + q];
-            if (!c->present[i] || vis < 0.5) continue;
-            v3 P = c->P[i * N33 + p], Q = c->P[i * N33 + q];
-            v3 d = V((c->px[i * N33 + q][0] - c->cx) / c->focal, (c->px[i * N33 + q][1] - c->cy) / c->focal, 1);
-            double dd = dot(d, d), dp = dot(d, P), D = dp * dp - dd * (dot(P, P) - L * L), t = dp / dd;
-            if (D >= 0) { /* |t d - P| = L: the nearer of the two to Q */
-                double t1 = (dp - sqrt(D)) / dd, t2 = (dp + sqrt(D)) / dd;
-                t = len(sub(mul(d, t1), Q)) < len(sub(mul(d, t2), Q)) ? t1 : t2;
-            }
-            v3 delta = mul(sub(mul(d, t), Q), weight * vis);
+        pick_depths(c, p, q, L, t, cost, from, pick);
+        for (int i = 0; i < n; i++) {
+            double tt[2];
+            if (!bone_depths(c, i, p, q, L, tt)) continue;
+            v3 delta = mul(sub(mul(ray_of(c, i, q), tt[(int)pick[i]]), c->P[i * N33 + q]), weight * c->vis[i * N33 + q]);
             for (int k = 0; k <= arm_bone[b][2]; k++) {
                 int j = k ? q + 2 * k : q;
                 c->P[i * N33 + j] = add(c->P[i * N33 + j], delta);

@@ -1504,7 +1504,7 @@ static void test_fit_lands_on_time(void **state)
 {
     (void)state;
     double s = left_foot_landing_slide();
-    print_message("left foot landing at 1.7 m/s: the ankle slides %.1f mm/frame over the three frames after\n", 1000 * s);
+    print_message("left foot landing at 1.7 m/s: the ankle slides %.1f mm/frame over the next three frames\n", 1000 * s);
     assert_true(s < 0.003);
 }
 

@@ -233,8 +233,9 @@ static int is_shoulder(int k)
  * to 1 / 2 / 3 frames at 30 fps, sliding 1.97 / 1.92 / 1.92 and floating
  * 1.34 / 1.63 / 1.59 mm; still under 0.3 / 0.5 / 0.7 body heights per
  * second, sliding 1.98 / 1.92 / 1.90 and PA-MPJPE 79.03 / 79.03 / 79.11.
- * The runs' ends moved on the same way (alone, 3 frames) slid more (2.22: a heel stands
- * still in the picture as it peels off the floor) and are left. */
+ * The runs' ends moved on the same way (alone, 3 frames) slid more (2.22:
+ * a heel stands still in the picture as it peels off the floor) and are
+ * left. */
 #define LAND_BACK_S 0.07
 #define LAND_STILL 0.5
 
@@ -891,7 +892,8 @@ static void arms_onto_rays(clip *c, double weight, double *buf)
         for (int i = 0; i < n; i++) {
             double tt[2];
             if (!bone_depths(c, i, p, q, L, tt)) continue;
-            v3 delta = mul(sub(mul(ray_of(c, i, q), tt[(int)pick[i]]), c->P[i * N33 + q]), weight * c->vis[i * N33 + q]);
+            v3 at = mul(ray_of(c, i, q), tt[(int)pick[i]]);
+            v3 delta = mul(sub(at, c->P[i * N33 + q]), weight * c->vis[i * N33 + q]);
             for (int k = 0; k <= arm_bone[b][2]; k++) {
                 int j = k ? q + 2 * k : q;
                 c->P[i * N33 + j] = add(c->P[i * N33 + j], delta);
@@ -996,7 +998,8 @@ static void smooth_point(clip *c, int k, int a, const v3 *hip, const v3 *raw, v3
         scale = m && l[m / 2] > 1e-3 ? END_LEVER_M / l[m / 2] : 1;
         for (int i = 0; i < n; i++) rel[i] = mul(rel[i], scale);
     }
-    smooth_track(c, rel, 1, w, po, FAST_HZ_SHARE * o->smooth_max_hz, 0.5 * (leg ? LEG_SPEED_SHARE : 1) * o->smooth_max_hz, buf);
+    double speed_hz = 0.5 * (leg ? LEG_SPEED_SHARE : 1) * o->smooth_max_hz;
+    smooth_track(c, rel, 1, w, po, FAST_HZ_SHARE * o->smooth_max_hz, speed_hz, buf);
     for (int i = 0; yaw_out && i < n; i++) rel[i] = yaw_turn(rel[i], yaw_out[i], 1);
     for (int i = 0; i < n; i++) c->P[i * N33 + k] = a < 0 ? rel[i] : add(mul(rel[i], 1 / scale), anchor_at(c, NULL, i, a));
 }

@@ -775,15 +775,21 @@ static void place_roots(clip *c, const v3 *root, const double *w, const kire_fit
         for (int k = 0; k < N33; k++) c->P[i * N33 + k] = add(c->P[i * N33 + k], V(x[0][i], x[1][i], x[2][i]));
 }
 
+/* Frame i's ray through point q's landmark (camera axes, z = 1). */
+static v3 ray_of(const clip *c, int i, int q)
+{
+    return V((c->px[i * N33 + q][0] - c->cx) / c->focal, (c->px[i * N33 + q][1] - c->cy) / c->focal, 1);
+}
+
 /* Stage 3b: each point toward the closest point of its image ray (camera axes). */
-static void pull_to_rays(clip *c, double focal, double cx, double cy, double weight)
+static void pull_to_rays(clip *c, double weight)
 {
     if (weight <= 0) return;
     for (int i = 0; i < c->n; i++) {
         if (!c->present[i]) continue;
         for (int k = 0; k < N33; k++) {
             v3 *p = &c->P[i * N33 + k];
-            v3 d = V((c->px[i * N33 + k][0] - cx) / focal, (c->px[i * N33 + k][1] - cy) / focal, 1);
+            v3 d = ray_of(c, i, k);
             v3 q = mul(d, dot(*p, d) / dot(d, d));
             double e = len(sub(q, *p));
             double w = weight * c->vis[i * N33 + k] / (1 + (e / 0.08) * (e / 0.08));
@@ -814,12 +820,6 @@ static const int arm_bone[4][3] = {{KIRE_LM_LEFT_SHOULDER, KIRE_LM_LEFT_ELBOW, 4
  * mocap dance at 35 degrees); the mocap kick from the front, whose arms swing through the picture's
  * plane fast, 74.9 / 75.2 / 75.5 / 75.6 / 76.1 / 76.0 / 76.1 / 75.9 mm (README, step 3). */
 #define FLIP_COST_S 0.2
-
-/* Frame i's ray through point q's landmark (camera axes, z = 1). */
-static v3 ray_of(const clip *c, int i, int q)
-{
-    return V((c->px[i * N33 + q][0] - c->cx) / c->focal, (c->px[i * N33 + q][1] - c->cy) / c->focal, 1);
-}
 
 /* The two depths along frame i's ray of point q at which the bone from p is L long (t[0] <= t[1];
  * both the ray's closest point to p where it passes farther than L). 0 where q is not seen at 0.5
@@ -852,17 +852,17 @@ static void depth_step(const clip *c, int q, int i, int first, double mu, const 
     }
 }
 
-/* Front or back (pick[i]: 0 or 1, t[i][pick[i]]) for bone p -> q of length L on every frame where q
- * is seen, by runs of such frames (none across a cut; FLIP_COST_S). t, cost, from: n each. */
+/* Front or back (pick[i]: 0 or 1, the depth t[i][pick[i]]; -1 where q is not seen) for bone p -> q
+ * of length L, by runs of frames where q is seen (none across a cut; FLIP_COST_S). t, cost, from: n
+ * each. */
 static void pick_depths(const clip *c, int p, int q, double L, double (*t)[2], double (*cost)[2], double (*from)[2],
                         double *pick)
 {
     double mu = FLIP_COST_S * c->fps;
     for (int a = 0, b; a < c->n; a = b) {
-        pick[a] = 0;
-        if (!bone_depths(c, a, p, q, L, t[a])) { b = a + 1; continue; }
         for (b = a; b < c->n && (b == a || !c->cut[b]) && bone_depths(c, b, p, q, L, t[b]); b++)
             depth_step(c, q, b, a, mu, (const double(*)[2])t, cost, from);
+        if (b == a) { pick[b++] = -1; continue; }
         int s = cost[b - 1][0] <= cost[b - 1][1] ? 0 : 1;
         for (int i = b - 1; i >= a; s = (int)from[i][s], i--) pick[i] = s;
     }
@@ -890,9 +890,8 @@ static void arms_onto_rays(clip *c, double weight, double *buf)
         double L = buf[m / 2];
         pick_depths(c, p, q, L, t, cost, from, pick);
         for (int i = 0; i < n; i++) {
-            double tt[2];
-            if (!bone_depths(c, i, p, q, L, tt)) continue;
-            v3 at = mul(ray_of(c, i, q), tt[(int)pick[i]]);
+            if (pick[i] < 0) continue;
+            v3 at = mul(ray_of(c, i, q), t[i][(int)pick[i]]);
             v3 delta = mul(sub(at, c->P[i * N33 + q]), weight * c->vis[i * N33 + q]);
             for (int k = 0; k <= arm_bone[b][2]; k++) {
                 int j = k ? q + 2 * k : q;
@@ -1915,7 +1914,7 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     solve_roots(&c, root, w);
     /* Stage 3: the roots placed, then the pull to the rays, the arms along them. */
     place_roots(&c, root, w, o, buf);
-    pull_to_rays(&c, cam->focal, cam->cx, cam->cy, o->reproj_weight);
+    pull_to_rays(&c, o->reproj_weight);
     arms_onto_rays(&c, o->reproj_weight, buf);
     m3 R;
     fi->lean_deg = turn_upright(&c, up, &R);

@@ -31,6 +31,8 @@ static double g_yaw = 0;      /* radians: the person turned about the vertical t
 static double g_turn = 0;     /* rad/s: the person turning about the vertical, on from g_yaw */
 static double g_elbow = 0.7;  /* radians: the waving left arm's elbow bend */
 static double g_knee_hz = 0.5; /* Hz: the right knee's bend and straightening */
+static double g_crouch = 0;   /* radians: both knees bent this much, the ankles under the hips (the right one's g_knee_hz bend not added) */
+static double g_feet_wander = 0; /* m: both feet's points wander up and down by up to this (1.1 and 1.9 Hz), as BlazePose's do */
 static double g_step = -1;    /* s: when the right foot steps in beside the left (in 0.1 s, to 6 cm from it), to step back out 0.3 s later; < 0 none */
 
 /* Pixels a metre spans at the person's 3 m (make_landmarks' camera). */
@@ -84,6 +86,16 @@ static void make_landmarks(kire_landmarks *lm, int n)
         SETP(28, ax, ay, az);
         SETP(30, ax, ay - 0.05, az - 0.05);
         SETP(32, ax, ay - 0.08, az + 0.14);
+        if (g_crouch != 0)
+            for (int side = 0; side < 2; side++) { /* the knee forward by half the bend, the shin back by the other half */
+                double x = side ? -0.1 : 0.1, c = g_crouch / 2;
+                double up = g_feet_wander * 0.5 * (sin(2 * M_PI * 1.1 * t + side) + sin(2 * M_PI * 1.9 * t + 2 * side));
+                double ky2 = -0.42 * cos(c), kz2 = 0.42 * sin(c), ay2 = ky2 - 0.40 * cos(c) + up, az2 = kz2 - 0.40 * sin(c);
+                SETP(25 + side, x, ky2, kz2);
+                SETP(27 + side, x, ay2, az2);
+                SETP(29 + side, x, ay2 - 0.05, az2 - 0.05);
+                SETP(31 + side, x, ay2 - 0.08, az2 + 0.14);
+            }
         double cross = g_switch >= 0 ? fmin(fmax((t - g_switch) / 0.2, 0), 1) : 0;
         cross = cross * cross * (3 - 2 * cross);
         for (int k = 25; k <= 32; k++) /* left (odd) and right legs apart by g_stance, mirrored across as `cross` goes to 1 */
@@ -1497,9 +1509,50 @@ static double left_foot_landing_slide(void)
     return s;
 }
 
+/* Mean flexion (degrees) of both knees of a person standing with bent knees, feet wandering
+ * up and down by `wander` m as BlazePose's do. */
+static double crouched_knee_bend(double wander)
+{
+    kire_landmarks lm;
+    g_crouch = 0.6, g_feet_wander = wander;
+    make_in_place(&lm, 90, &g_kick, -1);
+    g_crouch = 0, g_feet_wander = 0;
+    kire_motion m;
+    kire_fit_info fi;
+    float *w = fit_joints(&lm, NULL, &m, &fi);
+    double sum = 0;
+    int cnt = 0;
+    for (int f = 0; f < m.n_frames; f++)
+        for (int side = 0; side < 2; side++) {
+            const float *h = &w[((size_t)f * KIRE_J_COUNT + (side ? KIRE_J_RUPLEG : KIRE_J_LUPLEG)) * 3];
+            const float *k = &w[((size_t)f * KIRE_J_COUNT + (side ? KIRE_J_RLEG : KIRE_J_LLEG)) * 3];
+            const float *a = &w[((size_t)f * KIRE_J_COUNT + (side ? KIRE_J_RFOOT : KIRE_J_LFOOT)) * 3];
+            v3 u = V(h[0] - k[0], h[1] - k[1], h[2] - k[2]), v = V(a[0] - k[0], a[1] - k[1], a[2] - k[2]);
+            sum += 180 - acos(dot(u, v) / (len(u) * len(v))) * 180 / M_PI, cnt++;
+        }
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+    return sum / cnt;
+}
+
+/* A planted foot stands on the floor where it stands, not pulled down to the floor under its lowest
+ * wanderings, which stretched the legs straight (the knees bent 20 degrees, not 34, with the feet
+ * wandering 8 cm; 29 now). */
+static void test_fit_keeps_bent_knees_on_the_floor(void **state)
+{
+    (void)state;
+    double still = crouched_knee_bend(0), wander = crouched_knee_bend(0.08);
+    print_message("knees bent 34 degrees: %.1f fitted, %.1f with the feet wandering 8 cm\n", still, wander);
+    assert_true(still > 31 && still < 38);
+    assert_true(wander > 26 && wander < 38);
+}
+
 /* A contact takes hold where the foot stops in the picture, not a frame or two later where the
  * smoothed foot comes to rest: the foot does not slide into its footprint (6.2 mm/frame over the
- * three frames after landing while the run took hold where the smoothed foot stopped, 1.7 now). */
+ * three frames after landing while the run took hold where the smoothed foot stopped, 1.7 then, 2.3
+ * with the floor where the planted feet stand: the right foot, raised 9 cm at its knee's bend, is
+ * planted under the let-go height and tilts the floor). */
 static void test_fit_lands_on_time(void **state)
 {
     (void)state;
@@ -1700,6 +1753,7 @@ int main(void)
         cmocka_unit_test(test_fit_holds_an_unseen_planted_foot),
         cmocka_unit_test(test_fit_follows_a_shuffle),
         cmocka_unit_test(test_fit_lands_on_time),
+        cmocka_unit_test(test_fit_keeps_bent_knees_on_the_floor),
         cmocka_unit_test(test_fit_closes_one_frame_contact_gaps),
         cmocka_unit_test(test_fit_swings_from_footprint_to_footprint),
         cmocka_unit_test(test_fit_keeps_toes_over_the_floor),

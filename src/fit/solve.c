@@ -36,7 +36,9 @@
  *     can move the camera, or find someone else on higher ground); heel and
  *     toe contacts with hysteresis, none across a cut, a planted foot that
  *     BlazePose stops seeing held while the other is off the floor, a run
- *     in which a foot stands in two places split in two; planted feet locked
+ *     in which a foot stands in two places split in two; the floor raised
+ *     to where the planted feet stand (a planted foot pulled down onto the
+ *     lowest points stretched its leg straight); planted feet locked
  *     where they stand and on the floor, the correction eased in and out
  *     and smoothed (no jolt where a lock starts or ends); no foot below the
  *     floor; each shot turned and moved over the floor to go on from where
@@ -1793,9 +1795,45 @@ static void settle_correction(const clip *c, v3 *corr, const double *weight, dou
     }
 }
 
-/* Stage 5: contacts, the body moved onto its planted feet, the feet locked
- * and kept above the floor (Y = 0); returns the frames with a planted heel. */
-static int plant_feet(clip *c, double leg_hz, double *buf)
+/* The floor moved up (the clip and the camera down) to where the planted
+ * feet stand: the median over the frames with a planted heel or toe (on =
+ * 1: seen, not held) of the lowest one's height, less
+ * KIRE_HEEL_ABOVE_SOLE. find_floor put it under the heels' lowest points,
+ * which BlazePose's tremble takes centimetres below where a planted foot
+ * stands; pulled down onto it, a planted foot stretched its leg, the knee
+ * went straight (the mocap kick from the front: its knees bent 8 and 13
+ * degrees on average against the truth's 33 and 42 and BlazePose's 28 and
+ * 38; 23 and 28 now) and a foot beyond the leg's reach could not stay on
+ * its footprint. Over the 17 ground-truth clips (means), PA-MPJPE 78.95 ->
+ * 78.47 mm, foot sliding 1.92 -> 1.81 mm/frame, floating 1.63 -> 1.13 mm.
+ * The median of every planted point's heights did better there (78.48,
+ * 1.76, 0.77) but a foot raised slowly while planted (under the let-go
+ * height) lifted the floor off the other, which then stretched its leg
+ * and slid (test_fit_lands_on_time 1.7 -> 3.2 mm/frame; 2.3 now); each run
+ * locked at its own height instead of on the floor, PA-MPJPE 78.88 and
+ * floating 6.95. Returns how far it moved (m); buf: n doubles. */
+static double floor_on_footprints(clip *c, const int point[4], const uint8_t *on, double *buf)
+{
+    int n = c->n, m = 0;
+    for (int i = 0; i < n; i++) {
+        double lo = HUGE_VAL;
+        for (int p = 0; p < 4; p++)
+            if (on[p * n + i] == 1) lo = fmin(lo, c->P[i * N33 + point[p]].y);
+        if (lo < HUGE_VAL) buf[m++] = lo;
+    }
+    if (m < 2) return 0;
+    qsort(buf, (size_t)m, sizeof *buf, cmpd);
+    double dy = buf[m / 2] - KIRE_HEEL_ABOVE_SOLE;
+    for (int i = 0; i < n * N33; i++) c->P[i].y -= dy;
+    c->cam.y -= dy; /* the picture kept */
+    return dy;
+}
+
+/* Stage 5: contacts, the floor onto the footprints (floor_y, the floor
+ * found in camera axes, goes up with it), the body moved onto its planted
+ * feet, the feet locked and kept above the floor (Y = 0); returns the
+ * frames with a planted heel. */
+static int plant_feet(clip *c, double leg_hz, double *floor_y, double *buf)
 {
     int n = c->n, ramp = (int)lround(0.1 * c->fps), frames = 0;
     uint8_t *on = malloc((size_t)n * 5); /* heels' and toes' contacts, then a spare */
@@ -1822,6 +1860,7 @@ static int plant_feet(clip *c, double leg_hz, double *buf)
     }
     for (int side = 0; side < 2; side++)
         for (int i = 0; i < n; i++) frames += on[2 * side * n + i] != 0;
+    *floor_y += floor_on_footprints(c, point, on, buf);
     for (int pass = 0; pass < 2; pass++) {
         for (int side = 0; side < 2; side++)
             foot_correction(c, side, on + 2 * side * n, on + (2 * side + 1) * n, ramp, back + side * n, front + side * n,
@@ -1930,7 +1969,7 @@ kire_status kire_fit_clip_targets(const kire_landmarks *lm, int first, int last,
     if (o->upright) fi->floor_level_deg = level_floor(&c, &R);
     if (cuts || fi->floor_level_deg > 0) floor_y += shots_on_floor(&c, shot_h, buf); /* else on it already */
     memcpy(fi->camera.R, R.m, sizeof R.m);
-    fi->contact_frames = o->contacts ? plant_feet(&c, LEG_MAX_SHARE * o->smooth_max_hz, buf) : 0;
+    fi->contact_frames = o->contacts ? plant_feet(&c, LEG_MAX_SHARE * o->smooth_max_hz, &floor_y, buf) : 0;
     if (cuts) shots_go_on(&c);
     for (int i = 1, k = 0; cuts && i < n && k < KIRE_FIT_CUTS_LISTED; i++)
         if (cut[i]) {

@@ -31,6 +31,7 @@ static double g_yaw = 0;      /* radians: the person turned about the vertical t
 static double g_turn = 0;     /* rad/s: the person turning about the vertical, on from g_yaw */
 static double g_elbow = 0.7;  /* radians: the waving left arm's elbow bend */
 static double g_knee_hz = 0.5; /* Hz: the right knee's bend and straightening */
+static double g_fore_short = 0; /* share: the waving left forearm up to this much shorter (1.7 Hz), as BlazePose's comes out */
 static double g_crouch = 0;   /* radians: both knees bent this much, the ankles under the hips (the right one's g_knee_hz bend not added) */
 static double g_feet_wander = 0; /* m: both feet's points wander up and down by up to this (1.1 and 1.9 Hz), as BlazePose's do */
 static double g_step = -1;    /* s: when the right foot steps in beside the left (in 0.1 s, to 6 cm from it), to step back out 0.3 s later; < 0 none */
@@ -60,7 +61,7 @@ static void make_landmarks(kire_landmarks *lm, int n)
         SETP(11, 0.18, 0.5, 0);
         SETP(12, -0.18, 0.5, 0);
         /* left arm: from the shoulder out and up by 'wave' radians, elbow bent g_elbow forward */
-        double ua = 0.28, fa = 0.25;
+        double ua = 0.28, fa = 0.25 * (1 - g_fore_short * (0.5 + 0.5 * sin(2 * M_PI * 1.7 * t)));
         double ex = 0.18 + ua * cos(wave), ey = 0.5 + ua * sin(wave);
         SETP(13, ex, ey, 0);
         double wx = ex + fa * cos(wave) * cos(g_elbow), wy = ey + fa * sin(wave) * cos(g_elbow), wz = fa * sin(g_elbow);
@@ -1509,6 +1510,44 @@ static double left_foot_landing_slide(void)
     return s;
 }
 
+/* Mean flexion (degrees) of the waving left arm's elbow, bent `bend` radians, its forearm up to
+ * `shorter` shorter from frame to frame. */
+static double left_elbow_bend(double bend, double shorter)
+{
+    kire_landmarks lm;
+    double keep = g_elbow;
+    g_elbow = bend, g_fore_short = shorter;
+    make_in_place(&lm, 90, &g_kick, -1);
+    g_elbow = keep, g_fore_short = 0;
+    kire_motion m;
+    kire_fit_info fi;
+    float *w = fit_joints(&lm, NULL, &m, &fi);
+    double sum = 0;
+    int frames = m.n_frames;
+    for (int f = 0; f < frames; f++) {
+        const float *s = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LARM) * 3], *e = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LFOREARM) * 3];
+        const float *h = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LHAND) * 3];
+        v3 u = V(s[0] - e[0], s[1] - e[1], s[2] - e[2]), v = V(h[0] - e[0], h[1] - e[1], h[2] - e[2]);
+        sum += 180 - acos(dot(u, v) / (len(u) * len(v))) * 180 / M_PI;
+    }
+    free(w);
+    kire_motion_free(&m);
+    kire_landmarks_free(&lm);
+    return sum / frames;
+}
+
+/* A nearly straight arm stays nearly straight where BlazePose's forearm comes out shorter than the
+ * skeleton's: two-bone IK onto the wrist alone bent it to reach (27 degrees on average for a
+ * 14-degree bend with the forearm up to 15 % short, 18.5 with it exact; 22 and 16.6 now). */
+static void test_fit_keeps_straight_arms_straight(void **state)
+{
+    (void)state;
+    double exact = left_elbow_bend(0.25, 0), shorter = left_elbow_bend(0.25, 0.15);
+    print_message("elbow bent 14 degrees: %.1f fitted, %.1f with the forearm up to 15 %% short\n", exact, shorter);
+    assert_true(exact > 10 && exact < 19);
+    assert_true(shorter > 10 && shorter < 24.5);
+}
+
 /* Mean flexion (degrees) of both knees of a person standing with bent knees, feet wandering
  * up and down by `wander` m as BlazePose's do. */
 static double crouched_knee_bend(double wander)
@@ -1754,6 +1793,7 @@ int main(void)
         cmocka_unit_test(test_fit_follows_a_shuffle),
         cmocka_unit_test(test_fit_lands_on_time),
         cmocka_unit_test(test_fit_keeps_bent_knees_on_the_floor),
+        cmocka_unit_test(test_fit_keeps_straight_arms_straight),
         cmocka_unit_test(test_fit_closes_one_frame_contact_gaps),
         cmocka_unit_test(test_fit_swings_from_footprint_to_footprint),
         cmocka_unit_test(test_fit_keeps_toes_over_the_floor),

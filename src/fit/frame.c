@@ -140,6 +140,31 @@ static v3 aim_near(v3 A, v3 M, v3 exact, v3 E, double l1, double l2, v3 *end)
     return aim_through(A, m, E, l1, l2, end);
 }
 
+/* An arm's reach (shoulder joint to wrist) is taken ARM_BEND_SHARE of the
+ * way from the wrist target's distance to the reach at which the elbow
+ * bends as the targets' own does (their shoulder-wrist distance over their
+ * two bones' lengths): BlazePose's arm is a few per cent shorter or longer
+ * than the skeleton's from frame to frame, near full reach a per cent of
+ * reach is some ten degrees of bend, and two-bone IK onto the wrist alone
+ * bent straight arms (the mocap walk at 35 degrees: a left elbow bent 54
+ * degrees on average against the truth's 19 and BlazePose's 21). Over the
+ * 17 ground-truth clips (means), at 0 (the wrist's distance: until
+ * 2026-12-25) / 0.25 / 0.5 / 0.75 / 1: PA-MPJPE 78.47 / 78.40 / 78.29 /
+ * 78.33 / 78.42 mm, acceleration error 8.26 / 8.21 / 8.23 / 8.19 / 8.25
+ * mm/frame^2, Kire's figure's hand peak 0.86 / 0.86 / 0.87 / 0.88 / 0.88
+ * of the truth's; the real clips' reprojection within 0.1 px. */
+#define ARM_BEND_SHARE 0.5
+
+/* The wrist target wr moved along the line from the shoulder joint A to it, to the reach
+ * ARM_BEND_SHARE gives (t_sh, t_el: the shoulder's and elbow's targets; l1, l2: the bones). */
+static v3 reach_with_bend(v3 A, v3 t_sh, v3 t_el, v3 wr, double l1, double l2)
+{
+    double bones = len(sub(t_el, t_sh)) + len(sub(wr, t_el)), dl = len(sub(wr, A));
+    if (bones < 1e-6 || dl < 1e-6) return wr;
+    double bent = len(sub(wr, t_sh)) / bones * (l1 + l2), want = dl + ARM_BEND_SHARE * (bent - dl);
+    return add(A, mul(sub(wr, A), want / dl));
+}
+
 static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *st, m3 *W, v3 *P)
 {
 #define OFF(j) V(s->offset[j][0], s->offset[j][1], s->offset[j][2])
@@ -156,6 +181,7 @@ static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
         v3 n0 = V(0, -sx, 0); /* elbow hinge axis at rest */
         v3 fb = st->have_prev ? st->prev_ref[arm] : mv(&W[sh], n0);
         v3 el = t_el, wr = t_wr;
+        if (st->ik) t_wr = reach_with_bend(P[arm], t_sh, t_el, t_wr, fabs(OFF(fore).x), fabs(OFF(hand).x));
         if (st->ik) el = two_bone(P[arm], t_wr, st->middle ? st->middle[side] : t_el, fabs(OFF(fore).x), fabs(OFF(hand).x), fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &wr);
         if (st->ik && st->middle) el = aim_near(P[arm], st->middle[side], el, t_wr, fabs(OFF(fore).x), fabs(OFF(hand).x), &wr);
         v3 n = bend_normal(sub(el, P[arm]), sub(wr, el), fb);

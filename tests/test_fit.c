@@ -1510,6 +1510,15 @@ static double left_foot_landing_slide(void)
     return s;
 }
 
+/* How far (degrees) joint b bends on frame f between its bones to a and to c (0: straight). */
+static double bend_at(const float *w, int f, int a, int b, int c)
+{
+    const float *p = &w[((size_t)f * KIRE_J_COUNT + a) * 3], *q = &w[((size_t)f * KIRE_J_COUNT + b) * 3];
+    const float *r = &w[((size_t)f * KIRE_J_COUNT + c) * 3];
+    v3 u = V(p[0] - q[0], p[1] - q[1], p[2] - q[2]), v = V(r[0] - q[0], r[1] - q[1], r[2] - q[2]);
+    return 180 - acos(dot(u, v) / (len(u) * len(v))) * 180 / M_PI;
+}
+
 /* Mean flexion (degrees) of the waving left arm's elbow, bent `bend` radians, its forearm up to
  * `shorter` shorter from frame to frame. */
 static double left_elbow_bend(double bend, double shorter)
@@ -1524,12 +1533,7 @@ static double left_elbow_bend(double bend, double shorter)
     float *w = fit_joints(&lm, NULL, &m, &fi);
     double sum = 0;
     int frames = m.n_frames;
-    for (int f = 0; f < frames; f++) {
-        const float *s = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LARM) * 3], *e = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LFOREARM) * 3];
-        const float *h = &w[((size_t)f * KIRE_J_COUNT + KIRE_J_LHAND) * 3];
-        v3 u = V(s[0] - e[0], s[1] - e[1], s[2] - e[2]), v = V(h[0] - e[0], h[1] - e[1], h[2] - e[2]);
-        sum += 180 - acos(dot(u, v) / (len(u) * len(v))) * 180 / M_PI;
-    }
+    for (int f = 0; f < frames; f++) sum += bend_at(w, f, KIRE_J_LARM, KIRE_J_LFOREARM, KIRE_J_LHAND);
     free(w);
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
@@ -1560,19 +1564,13 @@ static double crouched_knee_bend(double wander)
     kire_fit_info fi;
     float *w = fit_joints(&lm, NULL, &m, &fi);
     double sum = 0;
-    int cnt = 0;
-    for (int f = 0; f < m.n_frames; f++)
-        for (int side = 0; side < 2; side++) {
-            const float *h = &w[((size_t)f * KIRE_J_COUNT + (side ? KIRE_J_RUPLEG : KIRE_J_LUPLEG)) * 3];
-            const float *k = &w[((size_t)f * KIRE_J_COUNT + (side ? KIRE_J_RLEG : KIRE_J_LLEG)) * 3];
-            const float *a = &w[((size_t)f * KIRE_J_COUNT + (side ? KIRE_J_RFOOT : KIRE_J_LFOOT)) * 3];
-            v3 u = V(h[0] - k[0], h[1] - k[1], h[2] - k[2]), v = V(a[0] - k[0], a[1] - k[1], a[2] - k[2]);
-            sum += 180 - acos(dot(u, v) / (len(u) * len(v))) * 180 / M_PI, cnt++;
-        }
+    int frames = m.n_frames;
+    for (int f = 0; f < frames; f++)
+        sum += bend_at(w, f, KIRE_J_LUPLEG, KIRE_J_LLEG, KIRE_J_LFOOT) + bend_at(w, f, KIRE_J_RUPLEG, KIRE_J_RLEG, KIRE_J_RFOOT);
     free(w);
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
-    return sum / cnt;
+    return sum / (2 * frames);
 }
 
 /* A planted foot stands on the floor where it stands, not pulled down to the floor under its lowest

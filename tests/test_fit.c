@@ -31,7 +31,7 @@ static double g_yaw = 0;      /* radians: the person turned about the vertical t
 static double g_turn = 0;     /* rad/s: the person turning about the vertical, on from g_yaw */
 static double g_elbow = 0.7;  /* radians: the waving left arm's elbow bend */
 static double g_knee_hz = 0.5; /* Hz: the right knee's bend and straightening */
-static double g_fore_short = 0; /* share: the waving left forearm up to this much shorter (1.7 Hz), as BlazePose's comes out */
+static double g_fore_short = 0; /* share: the waving left forearm up to this much shorter from frame to frame, as BlazePose's comes out */
 static double g_crouch = 0;   /* radians: both knees bent this much, the ankles under the hips (the right one's g_knee_hz bend not added) */
 static double g_feet_wander = 0; /* m: both feet's points wander up and down by up to this (1.1 and 1.9 Hz), as BlazePose's do */
 static double g_step = -1;    /* s: when the right foot steps in beside the left (in 0.1 s, to 6 cm from it), to step back out 0.3 s later; < 0 none */
@@ -61,7 +61,7 @@ static void make_landmarks(kire_landmarks *lm, int n)
         SETP(11, 0.18, 0.5, 0);
         SETP(12, -0.18, 0.5, 0);
         /* left arm: from the shoulder out and up by 'wave' radians, elbow bent g_elbow forward */
-        double ua = 0.28, fa = 0.25 * (1 - g_fore_short * (0.5 + 0.5 * sin(2 * M_PI * 1.7 * t)));
+        double ua = 0.28, fa = 0.25 * (1 - g_fore_short * (((unsigned)i * 2654435761u >> 16 & 0xffff) / 65535.0));
         double ex = 0.18 + ua * cos(wave), ey = 0.5 + ua * sin(wave);
         SETP(13, ex, ey, 0);
         double wx = ex + fa * cos(wave) * cos(g_elbow), wy = ey + fa * sin(wave) * cos(g_elbow), wz = fa * sin(g_elbow);
@@ -1521,7 +1521,7 @@ static double bend_at(const float *w, int f, int a, int b, int c)
 
 /* Mean flexion (degrees) of the waving left arm's elbow, bent `bend` radians, its forearm up to
  * `shorter` shorter from frame to frame. */
-static double left_elbow_bend(double bend, double shorter)
+static double left_elbow_bend(double bend, double shorter, double *hand_jitter)
 {
     kire_landmarks lm;
     double keep = g_elbow;
@@ -1534,6 +1534,7 @@ static double left_elbow_bend(double bend, double shorter)
     double sum = 0;
     int frames = m.n_frames;
     for (int f = 0; f < frames; f++) sum += bend_at(w, f, KIRE_J_LARM, KIRE_J_LFOREARM, KIRE_J_LHAND);
+    *hand_jitter = fitted_hand_turn_jitter(&m);
     free(w);
     kire_motion_free(&m);
     kire_landmarks_free(&lm);
@@ -1541,15 +1542,19 @@ static double left_elbow_bend(double bend, double shorter)
 }
 
 /* A nearly straight arm stays nearly straight where BlazePose's forearm comes out shorter than the
- * skeleton's: two-bone IK onto the wrist alone bent it to reach (27 degrees on average for a
- * 14-degree bend with the forearm up to 15 % short, 18.5 with it exact; 22 and 16.6 now). */
+ * skeleton's: two-bone IK onto the wrist alone bent it to reach (28.6 degrees on average for a
+ * 14-degree bend with the forearm up to 15 % short from frame to frame, 18.5 with it exact; 22.8
+ * and 16.6 now), and the hand does not tremble with the reach (its direction taken from the wrist
+ * moved to the reach: 0.40 deg/frame^3 against 0.32 with the forearm exact; 0.32 now). */
 static void test_fit_keeps_straight_arms_straight(void **state)
 {
     (void)state;
-    double exact = left_elbow_bend(0.25, 0), shorter = left_elbow_bend(0.25, 0.15);
-    print_message("elbow bent 14 degrees: %.1f fitted, %.1f with the forearm up to 15 %% short\n", exact, shorter);
+    double j0, j1, exact = left_elbow_bend(0.25, 0, &j0), shorter = left_elbow_bend(0.25, 0.15, &j1);
+    print_message("elbow bent 14 degrees: %.1f fitted, %.1f with the forearm up to 15 %% short; the hand's turn jitter %.2f / %.2f deg/frame^3\n",
+                  exact, shorter, j0, j1);
     assert_true(exact > 10 && exact < 19);
-    assert_true(shorter > 10 && shorter < 24.5);
+    assert_true(shorter > 10 && shorter < 25.5);
+    assert_true(j1 < 1.15 * j0);
 }
 
 /* Mean flexion (degrees) of both knees of a person standing with bent knees, feet wandering

@@ -149,10 +149,12 @@ static v3 aim_near(v3 A, v3 M, v3 exact, v3 E, double l1, double l2, v3 *end)
  * bent straight arms (the mocap walk at 35 degrees: a left elbow bent 54
  * degrees on average against the truth's 19 and BlazePose's 21). Over the
  * 17 ground-truth clips (means), at 0 (the wrist's distance: until
- * 2026-12-25) / 0.25 / 0.5 / 0.75 / 1: PA-MPJPE 78.47 / 78.40 / 78.29 /
- * 78.33 / 78.42 mm, acceleration error 8.26 / 8.21 / 8.23 / 8.19 / 8.25
- * mm/frame^2, Kire's figure's hand peak 0.86 / 0.86 / 0.87 / 0.88 / 0.88
- * of the truth's; the real clips' reprojection within 0.1 px. */
+ * 2026-12-25) / 0.25 / 0.5 / 0.75 / 1: PA-MPJPE 78.47 / 78.37 / 78.30 /
+ * 78.22 / 78.40 mm, acceleration error 8.26 / 8.21 / 8.22 / 8.22 / 8.26
+ * mm/frame^2, Kire's figure's hand peak 0.86 / 0.87 / 0.87 / 0.88 / 0.88
+ * of the truth's; the real clips' reprojection within 0.1 px. Where the
+ * whole way, the wrist misses its target by all of BlazePose's error in
+ * the arm's length. */
 #define ARM_BEND_SHARE 0.5
 
 /* The wrist target wr moved along the line from the shoulder joint A to it, to the reach
@@ -180,10 +182,11 @@ static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
         CHILD(sh, arm);
         v3 n0 = V(0, -sx, 0); /* elbow hinge axis at rest */
         v3 fb = st->have_prev ? st->prev_ref[arm] : mv(&W[sh], n0);
-        v3 el = t_el, wr = t_wr;
-        if (st->ik) t_wr = reach_with_bend(P[arm], t_sh, t_el, t_wr, fabs(OFF(fore).x), fabs(OFF(hand).x));
-        if (st->ik) el = two_bone(P[arm], t_wr, st->middle ? st->middle[side] : t_el, fabs(OFF(fore).x), fabs(OFF(hand).x), fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &wr);
-        if (st->ik && st->middle) el = aim_near(P[arm], st->middle[side], el, t_wr, fabs(OFF(fore).x), fabs(OFF(hand).x), &wr);
+        v3 el = t_el, wr = t_wr, reach = t_wr;
+        double l1 = fabs(OFF(fore).x), l2 = fabs(OFF(hand).x);
+        if (st->ik) reach = reach_with_bend(P[arm], t_sh, t_el, t_wr, l1, l2);
+        if (st->ik) el = two_bone(P[arm], reach, st->middle ? st->middle[side] : t_el, l1, l2, fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &wr);
+        if (st->ik && st->middle) el = aim_near(P[arm], st->middle[side], el, reach, l1, l2, &wr);
         v3 n = bend_normal(sub(el, P[arm]), sub(wr, el), fb);
         st->prev_ref[arm] = n;
         W[arm] = kire_fit_align(V(sx, 0, 0), n0, sub(el, P[arm]), n);
@@ -191,7 +194,8 @@ static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
         W[fore] = kire_fit_align(V(sx, 0, 0), n0, sub(wr, P[fore]), n);
         CHILD(fore, hand);
         /* Aimed through a middle joint, the wrist can miss its target by millimetres: the hand keeps
-         * its direction from the wrist target, or it would tremble about its wrist by as much. */
+         * its direction from the wrist target (as tracked, not moved to the reach), or it would
+         * tremble about its wrist by as much. */
         v3 from = st->ik && st->middle ? t_wr : P[hand];
         W[hand] = kire_fit_align(V(sx, 0, 0), V(0, 0, 1), sub(mid(t_ix, t_pk), from), sub(t_ix, t_pk));
         spread_twist(&W[fore], &W[hand], V(sx, 0, 0));

@@ -184,9 +184,11 @@ static void solve_arms(const v3 *T, const kire_skeleton *s, kire_frame_solver *s
         v3 fb = st->have_prev ? st->prev_ref[arm] : mv(&W[sh], n0);
         v3 el = t_el, wr = t_wr, reach = t_wr;
         double l1 = fabs(OFF(fore).x), l2 = fabs(OFF(hand).x);
-        if (st->ik) reach = reach_with_bend(P[arm], t_sh, t_el, t_wr, l1, l2);
-        if (st->ik) el = two_bone(P[arm], reach, st->middle ? st->middle[side] : t_el, l1, l2, fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &wr);
-        if (st->ik && st->middle) el = aim_near(P[arm], st->middle[side], el, reach, l1, l2, &wr);
+        if (st->ik) {
+            reach = reach_with_bend(P[arm], t_sh, t_el, t_wr, l1, l2);
+            el = two_bone(P[arm], reach, st->middle ? st->middle[side] : t_el, l1, l2, fb, st->have_prev ? BEND_SIDE_SOFT : 0, REACH_SOFT, &wr);
+            if (st->middle) el = aim_near(P[arm], st->middle[side], el, reach, l1, l2, &wr);
+        }
         v3 n = bend_normal(sub(el, P[arm]), sub(wr, el), fb);
         st->prev_ref[arm] = n;
         W[arm] = kire_fit_align(V(sx, 0, 0), n0, sub(el, P[arm]), n);

@@ -607,6 +607,13 @@ typedef struct kire_fit_info {
  * moved with the shot t is in (kire_fit_info.shot_turn_deg, .shot_shift). */
 KIRE_API void kire_fit_camera_at(const kire_fit_info *info, double t, kire_camera *cam);
 
+/* Where a fitted skeleton puts BlazePose's hip points (out: left, right), from one frame's world
+ * joint positions wp (Kire's joints, KIRE_J_COUNT x 3 floats, as kire_motion_fk gives them; m): the
+ * fit turns the thighs about the hip joints' centres, which lie inside and above BlazePose's hip
+ * points, and this undoes that step (for measuring a fit against the landmarks, as the reprojection
+ * does). */
+KIRE_API void kire_fit_hip_points(const float *wp, float out[2][3]);
+
 /* Fits Kire's skeleton to the landmarks, at a uniform frame rate, into out
  * (release with kire_motion_free). Output frame k is at source time
  * start_time + k / fps, start_time being the first frame's (the video's

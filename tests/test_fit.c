@@ -197,24 +197,33 @@ static void test_fit_recovers_joints(void **state)
     kire_motion_fk(&m, wp, wr);
     /* Joint positions relative to the hips match the landmarks they were aimed at. The legs
      * reach full length (the left always, the right at the start): the soft reach bends
-     * their knees a little there (3.5 cm off the line at most). */
+     * their knees a little there (3.5 cm off the line at most). The thighs turn about the hip
+     * joints' centres, inside and above the landmarks' hips: kire_fit_hip_points gives back where
+     * the skeleton puts those, and the other joints are measured from their midpoint. */
     static const struct { int joint, lmk; double tol; } pairs[] = {
         {KIRE_J_LFOREARM, 13, 0.03}, {KIRE_J_LHAND, 15, 0.04}, {KIRE_J_RFOREARM, 14, 0.03}, {KIRE_J_RHAND, 16, 0.04},
         {KIRE_J_LLEG, 25, 0.04},     {KIRE_J_LFOOT, 27, 0.03}, {KIRE_J_RLEG, 26, 0.04},     {KIRE_J_RFOOT, 28, 0.03},
-        {KIRE_J_LUPLEG, 23, 0.005},  {KIRE_J_RUPLEG, 24, 0.005},
+        {-1, 23, 0.005},             {-2, 24, 0.005},
     };
-    double worst = 0;
+    double worst = 0, inside = 0, above = 1;
     for (int k = 0; k < n; k++) {
-        const float *hip = &wp[(size_t)k * J * 3];
+        float hp[2][3];
+        kire_fit_hip_points(&wp[(size_t)k * J * 3], hp);
+        const float hip[3] = {0.5f * (hp[0][0] + hp[1][0]), 0.5f * (hp[0][1] + hp[1][1]), 0.5f * (hp[0][2] + hp[1][2])};
+        const float *l = &wp[((size_t)k * J + KIRE_J_LUPLEG) * 3], *r = &wp[((size_t)k * J + KIRE_J_RUPLEG) * 3];
+        inside = fmax(inside, (l[0] - r[0]) / (hp[0][0] - hp[1][0]));
+        above = fmin(above, wp[(size_t)k * J * 3 + 1] - hip[1]);
         for (size_t p = 0; p < sizeof pairs / sizeof pairs[0]; p++) {
             const float *w = &lm.world[((size_t)k * KIRE_POSE_N + pairs[p].lmk) * 3];
-            const float *j = &wp[((size_t)k * J + pairs[p].joint) * 3];
+            const float *j = pairs[p].joint == -1 ? hp[0] : pairs[p].joint == -2 ? hp[1] : &wp[((size_t)k * J + pairs[p].joint) * 3];
             double d = sqrt(pow(j[0] - hip[0] - w[0], 2) + pow(j[1] - hip[1] + w[1], 2) + pow(j[2] - hip[2] + w[2], 2));
             worst = fmax(worst, d / pairs[p].tol);
-            if (d > pairs[p].tol) fail_msg("frame %d joint %s: %.3f m from its landmark", k, m.skel.name[pairs[p].joint], d);
+            if (d > pairs[p].tol) fail_msg("frame %d joint %d: %.3f m from its landmark", k, pairs[p].joint, d);
         }
     }
-    print_message("worst joint error: %.2f of tolerance\n", worst);
+    print_message("worst joint error: %.2f of tolerance; hip joints at most %.2f of the hip points' width apart, "
+                  "the root at least %.3f m above their midpoint\n", worst, inside, above);
+    assert_true(inside < 0.8 && above > 0.01);
     /* Bone lengths are exactly constant. */
     for (int j = 1; j < J; j++) {
         int p = m.skel.parent[j];
@@ -236,8 +245,10 @@ static void test_fit_recovers_joints(void **state)
     assert_true(lowest > 0.0 && lowest < 0.12); /* the ankle sits just above the floor */
     /* The camera fit reprojects the hips onto their image position. */
     for (int k = 0; k < n; k += 10) {
-        float px[2];
-        assert_true(kire_camera_project(&info.camera, &wp[(size_t)k * J * 3], px));
+        float px[2], hp[2][3];
+        kire_fit_hip_points(&wp[(size_t)k * J * 3], hp);
+        const float hip[3] = {0.5f * (hp[0][0] + hp[1][0]), 0.5f * (hp[0][1] + hp[1][1]), 0.5f * (hp[0][2] + hp[1][2])};
+        assert_true(kire_camera_project(&info.camera, hip, px));
         const float *l = &lm.image[(size_t)k * KIRE_POSE_N * 5 + 23 * 5], *r = &lm.image[(size_t)k * KIRE_POSE_N * 5 + 24 * 5];
         assert_near(px[0], 0.5 * (l[0] + r[0]), 2.0);
         assert_near(px[1], 0.5 * (l[1] + r[1]), 2.0);
@@ -809,16 +820,18 @@ static void shift_picture(kire_landmarks *lm, int a, int b, float dx, float dy)
         }
 }
 
-/* The most pixels the fitted hips of frames a..b-1 lie off the picture's, each frame seen by its shot's
- * camera (kire_fit_camera_at). */
+/* The most pixels the fitted hips (the midpoint of the skeleton's hip points, kire_fit_hip_points) of
+ * frames a..b-1 lie off the picture's, each frame seen by its shot's camera (kire_fit_camera_at). */
 static double hips_off_picture(const kire_landmarks *lm, const float *w, const kire_fit_info *info, int a, int b)
 {
     double off = 0;
     for (int f = a; f < b; f++) {
-        float px[2];
+        float px[2], hp[2][3];
         kire_camera cam;
         kire_fit_camera_at(info, f / 30.0, &cam);
-        assert_true(kire_camera_project(&cam, &w[(size_t)f * KIRE_J_COUNT * 3], px));
+        kire_fit_hip_points(&w[(size_t)f * KIRE_J_COUNT * 3], hp);
+        const float hip[3] = {0.5f * (hp[0][0] + hp[1][0]), 0.5f * (hp[0][1] + hp[1][1]), 0.5f * (hp[0][2] + hp[1][2])};
+        assert_true(kire_camera_project(&cam, hip, px));
         const float *l = &lm->image[((size_t)f * KIRE_POSE_N + KIRE_LM_LEFT_HIP) * 5], *r = &lm->image[((size_t)f * KIRE_POSE_N + KIRE_LM_RIGHT_HIP) * 5];
         off = fmax(off, hypot(px[0] - 0.5 * (l[0] + r[0]), px[1] - 0.5 * (l[1] + r[1])));
     }

@@ -106,7 +106,7 @@ done:
 }
 
 /* How well the fitted skeleton, seen through the fit's camera, lies on the image landmarks: the mean
- * pixel distance of the limb joints from their landmarks (*px_out; NaN when no frame has both). Left and
+ * pixel distance of the limb joints (for the hips, the skeleton's hip points: kire_fit_hip_points) from their landmarks (*px_out; NaN when no frame has both). Left and
  * right are taken as labelled or swapped, arms and legs each, whichever lies closer: the whole-clip
  * solve puts back the sides BlazePose swaps (a person facing the camera labelled as facing away), and a
  * skeleton on the picture with its sides right is on the picture. */
@@ -138,14 +138,16 @@ static kire_status reprojection_error(const kire_motion *m, const kire_landmarks
         if (!lm->present[f] || fabs(lm->time[f] - t) > 0.5 * m->frame_time + 1e-6) continue;
         kire_camera cam;
         kire_fit_camera_at(fit, t, &cam);
+        float hips[2][3]; /* the skeleton's hip joints lie inside BlazePose's hip points: these are its hip points */
+        kire_fit_hip_points(&wp[(size_t)k * J * 3], hips);
         for (int g = 0; g < 2; g++) { /* arms, legs */
             double e[2] = {0, 0};     /* labelled, swapped */
             int used = 0;
             for (int p = 3 * g; p < 3 * g + 3; p++) {
                 float px[2][2];
-                if (!kire_camera_project(&cam, &wp[((size_t)k * J + sides[p][0][1]) * 3], px[0]) ||
-                    !kire_camera_project(&cam, &wp[((size_t)k * J + sides[p][1][1]) * 3], px[1]))
-                    continue;
+                const float *at[2] = {&wp[((size_t)k * J + sides[p][0][1]) * 3], &wp[((size_t)k * J + sides[p][1][1]) * 3]};
+                if (p == 3) at[0] = hips[0], at[1] = hips[1];
+                if (!kire_camera_project(&cam, at[0], px[0]) || !kire_camera_project(&cam, at[1], px[1])) continue;
                 for (int s = 0; s < 2; s++)
                     for (int side = 0; side < 2; side++) {
                         const float *l = &lm->image[((size_t)f * KIRE_POSE_N + sides[p][side ^ s][0]) * 5];

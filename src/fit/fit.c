@@ -96,6 +96,36 @@ static double median_len(const kire_landmarks *lm, const int *fr, int n, int a1,
     return buf[m / 2];
 }
 
+/* Median length of the thighs, from the hip joints' centres (kire_fit_hip_joints) to the knees, both
+ * sides averaged, over confidently seen frames (all frames where fewer than three are). */
+static double median_thigh(const kire_landmarks *lm, const int *fr, int n, double *buf)
+{
+    static const int pts[6] = {KIRE_LM_LEFT_HIP, KIRE_LM_RIGHT_HIP, KIRE_LM_LEFT_SHOULDER, KIRE_LM_RIGHT_SHOULDER,
+                               KIRE_LM_LEFT_KNEE, KIRE_LM_RIGHT_KNEE};
+    double sum = 0;
+    for (int side = 0; side < 2; side++) {
+        int hip = side ? KIRE_LM_RIGHT_HIP : KIRE_LM_LEFT_HIP, knee = side ? KIRE_LM_RIGHT_KNEE : KIRE_LM_LEFT_KNEE, m = 0;
+        for (int pass = 0; pass < 2 && m < 3; pass++) {
+            m = 0;
+            for (int i = 0; i < n; i++) {
+                int f = fr[i];
+                double v = fmin(fmin(vis(lm, f, KIRE_LM_LEFT_HIP), vis(lm, f, KIRE_LM_RIGHT_HIP)), vis(lm, f, knee));
+                if (pass == 0 && v < 0.5) continue;
+                v3 T[KIRE_POSE_N];
+                for (int k = 0; k < 6; k++) T[pts[k]] = lmw(lm, f, pts[k]);
+                kire_fit_hip_joints(T);
+                buf[m++] = len(sub(T[hip], T[knee]));
+            }
+        }
+        if (!m) return 0;
+        qsort(buf, (size_t)m, sizeof *buf, cmpd);
+        sum += 0.5 * buf[m / 2];
+    }
+    return sum;
+}
+
+/* Bone lengths (m) from the landmarks: the hips' width and the trunk's length between the hip
+ * joints' centres (kire_fit_hip_joints), not BlazePose's hip points. */
 static void estimate_bones(const kire_landmarks *lm, const int *fr, int n, bones *b, double *buf)
 {
     /* Left and right are averaged: characters are symmetric. */
@@ -106,7 +136,7 @@ static void estimate_bones(const kire_landmarks *lm, const int *fr, int n, bones
     b->neck_head = median_len(lm, fr, n, KIRE_LM_LEFT_SHOULDER, KIRE_LM_RIGHT_SHOULDER, KIRE_LM_LEFT_EAR, KIRE_LM_RIGHT_EAR, buf);
     b->upper_arm = SYM(KIRE_LM_LEFT_SHOULDER, KIRE_LM_LEFT_ELBOW, KIRE_LM_RIGHT_SHOULDER, KIRE_LM_RIGHT_ELBOW);
     b->forearm = SYM(KIRE_LM_LEFT_ELBOW, KIRE_LM_LEFT_WRIST, KIRE_LM_RIGHT_ELBOW, KIRE_LM_RIGHT_WRIST);
-    b->thigh = SYM(KIRE_LM_LEFT_HIP, KIRE_LM_LEFT_KNEE, KIRE_LM_RIGHT_HIP, KIRE_LM_RIGHT_KNEE);
+    b->thigh = median_thigh(lm, fr, n, buf);
     b->shin = SYM(KIRE_LM_LEFT_KNEE, KIRE_LM_LEFT_ANKLE, KIRE_LM_RIGHT_KNEE, KIRE_LM_RIGHT_ANKLE);
     b->foot = SYM(KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_FOOT_INDEX, KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_FOOT_INDEX);
     b->ankle_height = SYM(KIRE_LM_LEFT_ANKLE, KIRE_LM_LEFT_HEEL, KIRE_LM_RIGHT_ANKLE, KIRE_LM_RIGHT_HEEL);
@@ -127,6 +157,8 @@ static void estimate_bones(const kire_landmarks *lm, const int *fr, int n, bones
     if (b->shin < 0.15) b->shin = 0.40 * s;
     if (b->foot < 0.05) b->foot = 0.15 * s;
     if (b->ankle_height < 0.02 || b->ankle_height > 0.2) b->ankle_height = 0.07 * s;
+    b->hip_half *= KIRE_HIP_JOINT_WIDTH;
+    b->torso *= 1 - KIRE_HIP_JOINT_RAISE;
 }
 
 
@@ -299,7 +331,9 @@ static void per_frame_samples(const kire_landmarks *lm, const int *fr, int n, co
     double last[3] = {0, 0, 3};
     for (int i = 0; i < n; i++) {
         for (int k = 0; k < KIRE_POSE_N; k++) T[k] = lmw(lm, fr[i], k), Wc[k] = lm_cam(lm, fr[i], k);
+        kire_fit_hip_joints(T);
         kire_fit_solve_frame(T, sk, &fs, &S->W[(size_t)i * KIRE_J_COUNT], P);
+        S->root[i] = P[KIRE_J_HIPS]; /* the hip joints' centre, from BlazePose's hips' (hip-centred) */
         double R[3];
         if (kire_fit_solve_root(&lm->image[(size_t)fr[i] * KIRE_POSE_N * 5], Wc, cam->focal, cam->cx, cam->cy, R)) memcpy(last, R, sizeof last);
         S->t[i] = lm->time[fr[i]];
@@ -309,7 +343,7 @@ static void per_frame_samples(const kire_landmarks *lm, const int *fr, int n, co
     gauss_smooth(S->t, rz, n, o->root_smooth, tmp);
     gauss_smooth(S->t, rx, n, o->root_smooth * 0.25, tmp);
     gauss_smooth(S->t, ry, n, o->root_smooth * 0.25, tmp);
-    for (int i = 0; i < n; i++) S->root[i] = V(rx[i], -ry[i], -rz[i]);
+    for (int i = 0; i < n; i++) S->root[i] = add(V(rx[i], -ry[i], -rz[i]), S->root[i]);
     S->n = n;
 }
 
@@ -378,6 +412,7 @@ static kire_status clip_samples(const kire_landmarks *lm, int first, int last, c
         fs.ik = 1;
         fs.floor = 1;
         for (int i = 0; i < n; i++) {
+            if (!pass) kire_fit_hip_joints(&T[(size_t)i * KIRE_POSE_N]);
             fs.middle = pass ? &mid[(size_t)i * KIRE_FIT_MIDDLE] : NULL;
             kire_fit_solve_frame(&T[(size_t)i * KIRE_POSE_N], sk, &fs, &S->W[(size_t)i * KIRE_J_COUNT], P);
             S->root[i] = P[KIRE_J_HIPS];

@@ -44,6 +44,13 @@ extern const int kire_fit_parent[KIRE_J_COUNT];
 #define KIRE_CLAV_IN 0.2 /* clavicle start, as a fraction of half the shoulder width */
 static inline v3 kire_foot_dir0(void) { return unit(V(0, -0.45, 1)); }
 
+/* The hip joints' centres from one frame's 33 target points T (world axes, m), in place: the hip
+ * targets moved toward each other to KIRE_HIP_JOINT_WIDTH of their distance and up the trunk (toward
+ * the shoulders' midpoint) by KIRE_HIP_JOINT_RAISE of the trunk's length (frame.c). */
+#define KIRE_HIP_JOINT_WIDTH 0.7
+#define KIRE_HIP_JOINT_RAISE 0.06
+void kire_fit_hip_joints(v3 *T);
+
 /* Rotation taking the rest frame (d0 primary, s0 secondary) onto (d, s). */
 m3 kire_fit_align(v3 d0, v3 s0, v3 d, v3 s);
 

@@ -106,7 +106,8 @@ done:
 }
 
 /* How well the fitted skeleton, seen through the fit's camera, lies on the image landmarks: the mean
- * pixel distance of the limb joints (for the hips, the skeleton's hip points: kire_fit_hip_points) from their landmarks (*px_out; NaN when no frame has both). Left and
+ * pixel distance of the limb joints (for the hips, the skeleton's hip points: kire_fit_hip_points) from
+ * their landmarks (*px_out; NaN when no frame has both). Left and
  * right are taken as labelled or swapped, arms and legs each, whichever lies closer: the whole-clip
  * solve puts back the sides BlazePose swaps (a person facing the camera labelled as facing away), and a
  * skeleton on the picture with its sides right is on the picture. */

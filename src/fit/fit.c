@@ -333,7 +333,7 @@ static void per_frame_samples(const kire_landmarks *lm, const int *fr, int n, co
         for (int k = 0; k < KIRE_POSE_N; k++) T[k] = lmw(lm, fr[i], k), Wc[k] = lm_cam(lm, fr[i], k);
         kire_fit_hip_joints(T);
         kire_fit_solve_frame(T, sk, &fs, &S->W[(size_t)i * KIRE_J_COUNT], P);
-        S->root[i] = P[KIRE_J_HIPS]; /* the hip joints' centre, from BlazePose's hips' (hip-centred) */
+        S->root[i] = P[KIRE_J_HIPS]; /* the hip joints' centre from BlazePose's hip midpoint (T is hip-centred) */
         double R[3];
         if (kire_fit_solve_root(&lm->image[(size_t)fr[i] * KIRE_POSE_N * 5], Wc, cam->focal, cam->cx, cam->cy, R)) memcpy(last, R, sizeof last);
         S->t[i] = lm->time[fr[i]];
@@ -404,6 +404,7 @@ static kire_status clip_samples(const kire_landmarks *lm, int first, int last, c
     for (int i = 0, k = 0; i < n && k < KIRE_FIT_CUTS_LISTED; i++)
         if (cut[i]) fi->cut_time[k++] = lm->time[first + i];
     kire_status st = kire_fit_clip_targets(lm, first, last, cut, cam, o, T, fi, err);
+    for (int i = 0; !st && i < n; i++) kire_fit_hip_joints(&T[(size_t)i * KIRE_POSE_N]);
     v3 *mid = st ? NULL : malloc((size_t)n * 2 * KIRE_FIT_MIDDLE * sizeof *mid), *end = mid ? mid + (size_t)n * KIRE_FIT_MIDDLE : NULL;
     if (!st && !mid) st = kire_error_set(err, KIRE_ERR_NOMEM, "out of memory solving the clip (%d frames)", n);
     for (int pass = 0; pass < 2 && !st; pass++) {
@@ -412,7 +413,6 @@ static kire_status clip_samples(const kire_landmarks *lm, int first, int last, c
         fs.ik = 1;
         fs.floor = 1;
         for (int i = 0; i < n; i++) {
-            if (!pass) kire_fit_hip_joints(&T[(size_t)i * KIRE_POSE_N]);
             fs.middle = pass ? &mid[(size_t)i * KIRE_FIT_MIDDLE] : NULL;
             kire_fit_solve_frame(&T[(size_t)i * KIRE_POSE_N], sk, &fs, &S->W[(size_t)i * KIRE_J_COUNT], P);
             S->root[i] = P[KIRE_J_HIPS];

@@ -51,9 +51,9 @@ m3 kire_fit_align(v3 d0, v3 s0, v3 d, v3 s)
  * joints (the femoral heads) about which a skeleton's thighs turn: against the truth's hip joints,
  * in each frame's trunk axes after the similarity that PA-MPJPE aligns with, BlazePose's hips stood
  * wider on all 17 ground-truth clips (Kire's figure, the Bandai-Namco and CMU mocap, the MMD dance,
- * the Mixamo characters: the truth's width 0.57-0.87 of BlazePose's, relative to the thighs'
- * lengths) and lower on 15 (by 20-75 mm). On BlazePose's hips a skeleton's thighs splay out, and a
- * character given its rotations stands bow-legged. Over the 17 clips (means, whole-clip solve;
+ * the Mixamo characters: the truth's width 0.57-0.92 of BlazePose's, relative to the thighs'
+ * lengths) and lower on 15 (by 10-77 mm). On BlazePose's hips a skeleton's thighs splay out, and a
+ * character given its rotations stands with its legs apart. Over the 17 clips (means, whole-clip solve;
  * README step 8), from 78.30 mm PA-MPJPE with BlazePose's hips: the width at 0.6 / 0.7 of
  * BlazePose's, not raised, 77.34 / 77.22; raised 0.06 of the trunk (about 3 cm for an adult), the
  * width at 1 / 0.8 / 0.7 / 0.6, 76.66 / 75.66 / 75.48 / 75.51; at 0.7, raised 0.03 / 0.06 / 0.08 /
